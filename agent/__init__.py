@@ -1,0 +1,1 @@
+"""unimanip.agent — see DESIGN.md; built in a later issue."""

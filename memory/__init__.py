@@ -1,0 +1,1 @@
+"""unimanip.memory — see DESIGN.md; built in a later issue."""

@@ -1,0 +1,1 @@
+"""unimanip.perception — see DESIGN.md; built in a later issue."""

@@ -1,0 +1,1 @@
+"""unimanip.prompts — see DESIGN.md; built in a later issue."""

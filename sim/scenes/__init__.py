@@ -1,0 +1,1 @@
+"""Named scenes (package data)."""

@@ -1,0 +1,1 @@
+"""unimanip.tools — see DESIGN.md; built in a later issue."""
