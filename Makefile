@@ -1,0 +1,26 @@
+# The two commands of the README: `make demo` runs the main job, `make test` the suite.
+# Both create (or reuse) the virtual environment in .venv and install what they need
+# through the one constraints file.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-core
+OUT ?= out/demo
+
+.PHONY: demo test install clean
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/unimanip demo --out $(OUT)
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

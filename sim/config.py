@@ -1,0 +1,40 @@
+"""Typed settings of the simulated workcell, with defaults that run."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class SimConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    timestep_s: float = Field(1.0 / 240.0, gt=0.0)
+    """Physics step, seconds (pybullet's default 240 Hz)."""
+    solver_iterations: int = Field(80, ge=10)
+    """Constraint-solver iterations per step; more keeps grasps and stacks stiff."""
+    wrist_width: int = Field(640, ge=32)
+    """Wrist camera image width, pixels (D435 colour stream default)."""
+    wrist_height: int = Field(480, ge=24)
+    depth_noise: bool = True
+    """Apply the D435 depth noise model (noise, holes at edges, min range)."""
+    video_width: int = Field(320, ge=32)
+    """Third-person video camera width, pixels."""
+    video_height: int = Field(240, ge=24)
+    video_fps: float = Field(6.0, gt=0.0)
+    """Frames per simulated second recorded into videos."""
+    settle_s: float = Field(1.0, ge=0.0)
+    """Simulated time to let the scene come to rest after loading, seconds."""
+    weld_assist: bool = True
+    """Stiffen a friction grasp with a force-limited fixed constraint while BOTH fingers
+    touch the object; removed as soon as the gripper is commanded open or the object
+    leaves the fingers. Without it pybullet's soft contacts let held objects creep."""
+    weld_max_force_n: float = Field(25.0, gt=0.0)
+    """Largest force the weld assist may apply, newtons (≈ grip force × friction)."""
+    contact_stop_force_n: float = Field(12.0, gt=0.0)
+    """Normal force on an arm link (not the finger pads) that stops a trajectory, N."""
+    finger_stop_force_n: float = Field(40.0, gt=0.0)
+    """Normal force between a finger pad and the table that stops a trajectory, N."""
+    goal_tolerance_rad: float = Field(0.01, gt=0.0)
+    """Joint error under which a trajectory's last point counts as reached, radians."""
+    settle_timeout_s: float = Field(1.5, gt=0.0)
+    """Time allowed after a trajectory's last stamp to reach its end, seconds."""

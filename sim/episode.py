@@ -1,0 +1,68 @@
+"""Run one simulated episode with the scripted oracle and judge it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+from unimanip.sim.config import SimConfig
+from unimanip.sim.embodiment import SimEmbodiment
+from unimanip.sim.judge import JudgeResult, judge
+from unimanip.sim.oracle import PickPlaceOracle
+from unimanip.sim.render import VideoRecorder
+from unimanip.sim.scene import Scene
+from unimanip.sim.world import SimWorld
+
+
+@dataclass
+class EpisodeResult:
+    scene: str
+    seed: int
+    robot: str
+    agent: str
+    success: bool
+    judge: JudgeResult
+    sim_time_s: float
+    wall_time_s: float
+    steps: list[str] = field(default_factory=list)
+    failure: str = ""
+    video: Optional[str] = None
+
+    def to_dict(self) -> dict:
+        return {
+            "scene": self.scene, "seed": self.seed, "robot": self.robot, "agent": self.agent,
+            "success": self.success, "judge": self.judge.to_dict(),
+            "sim_time_s": round(self.sim_time_s, 3), "wall_time_s": round(self.wall_time_s, 3),
+            "failure": self.failure, "steps": self.steps, "video": self.video,
+        }
+
+
+def run_oracle_episode(scene: Scene, seed: int = 0, robot: Optional[str] = None,
+                       config: Optional[SimConfig] = None,
+                       video_path: Optional[Path] = None) -> EpisodeResult:
+    """Build the scene, let the oracle solve it, and judge the physics state."""
+    start = time.perf_counter()
+    with SimWorld(scene, seed=seed, config=config, robot=robot) as world:
+        body = SimEmbodiment(world)
+        recorder = VideoRecorder(world, world.camera_link) if video_path else None
+        t0 = world.sim_time_s
+        report = PickPlaceOracle(world, body).run()
+        verdict = judge(world)
+        if recorder is not None:
+            recorder.save(video_path)
+        return EpisodeResult(
+            scene=scene.name, seed=seed, robot=world.spec.name, agent="oracle",
+            success=verdict.success, judge=verdict, sim_time_s=world.sim_time_s - t0,
+            wall_time_s=time.perf_counter() - start, steps=report.steps, failure=report.failure,
+            video=str(video_path) if video_path else None,
+        )
+
+
+def judge_idle_episode(scene: Scene, seed: int = 0, seconds: float = 3.0,
+                       config: Optional[SimConfig] = None) -> JudgeResult:
+    """The do-nothing policy: the robot holds still; every judge must say failure."""
+    with SimWorld(scene, seed=seed, config=config) as world:
+        world.settle(seconds)
+        return judge(world)

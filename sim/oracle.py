@@ -1,0 +1,242 @@
+"""Scripted oracles: solve a scene's task from ground truth, through the Embodiment.
+
+An oracle is the proof that a task is solvable in our physics and the upper bound in
+evaluation (ravens' and ManiSkill's habit). It reads object poses from the simulator
+-- which is why it lives in ``unimanip.sim`` and nowhere else -- and then acts only
+through :class:`SimEmbodiment`: joint trajectories and gripper commands, with no
+teleporting. Top-down grasps; straight-line Cartesian approach, lift and descent
+(inverse kinematics per waypoint); transit at a safe height.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+
+from unimanip.embodiment import JointTrajectory
+from unimanip.errors import KinematicsError
+from unimanip.geometry import top_down
+from unimanip.motion.kinematics import RobotKinematics
+from unimanip.motion.trajectory import retime_path, smoothstep_move
+from unimanip.sim.embodiment import SimEmbodiment
+from unimanip.sim.placement import MOVE_TO_SUCCESS_MARGIN_M
+from unimanip.sim.scene import TaskFamily
+from unimanip.sim.world import SimWorld, yaw_of
+
+log = logging.getLogger(__name__)
+
+SAFE_TCP_Z_M = 0.20
+"""Transit height of the tool centre point above the table, metres."""
+APPROACH_CLEARANCE_M = 0.07
+"""Pre-grasp / pre-place height above the object's top, metres."""
+FINGERTIP_TABLE_CLEARANCE_M = 0.006
+"""Gap kept between the fingertips and the table when grasping low objects, metres."""
+PLACE_DROP_M = 0.012
+"""Gap between the held object's bottom and the surface it is released onto, metres."""
+
+
+class OracleFailure(Exception):
+    """The scripted solution could not proceed (a bug in the task or the oracle)."""
+
+
+@dataclass
+class OracleReport:
+    steps: list[str] = field(default_factory=list)
+    failure: str = ""
+
+    @property
+    def completed(self) -> bool:
+        return not self.failure
+
+
+class PickPlaceOracle:
+    """Top-down pick and place for the put_in, put_on and move_to families."""
+
+    def __init__(self, world: SimWorld, body: SimEmbodiment, speed_scale: float = 0.4) -> None:
+        self.world = world
+        self.body = body
+        self.spec = world.spec
+        self.kin = RobotKinematics(world.spec)
+        self.speed_scale = speed_scale
+        self.rng = np.random.default_rng([world.seed, 0x0AC1E])
+        self.report = OracleReport()
+
+    # -- the script ---------------------------------------------------------------------
+
+    def run(self) -> OracleReport:
+        try:
+            self._solve()
+        except (OracleFailure, KinematicsError) as err:
+            self.report.failure = str(err)
+            log.info("oracle stopped: %s", err)
+        return self.report
+
+    def _solve(self) -> None:
+        task = self.world.scene.task
+        target = self.world.objects[task.target]
+        self._move_joints(self.spec.observe_q, "to the observation pose")
+        grasp_T, width = self._grasp_pose(task.target)
+        self.body.set_gripper(min(self.spec.gripper_max_width_m, width + 0.03))
+        pre = grasp_T.copy()
+        pre[2, 3] = max(SAFE_TCP_Z_M, self._top_z(target.body_id) + APPROACH_CLEARANCE_M)
+        self._move_joints(self._ik(pre, self.world.arm_q()), "above the target")
+        # Now pointing down: keep the fingertips off the table for low objects.
+        grasp_T[2, 3] = max(grasp_T[2, 3], self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M)
+        self._move_line(grasp_T, "down to the grasp", speed=0.5)
+        result = self.body.set_gripper(0.0, force_n=40.0)
+        self._log(f"close gripper: opening {result.opening_m * 1000:.1f} mm")
+        if result.opening_m < 0.002:
+            raise OracleFailure("the gripper closed on nothing")
+        # Where the object's lowest point sits below the tool centre point while held.
+        tcp_z = self._tcp_T()[2, 3]
+        hang_m = tcp_z - self._aabb(target.body_id)[0][2]
+        lift = grasp_T.copy()
+        lift[2, 3] = SAFE_TCP_Z_M
+        self._move_line(lift, "lift", speed=0.5)
+        place_xy, surface_z = self._place_spot(task)
+        place_T = top_down((place_xy[0], place_xy[1], SAFE_TCP_Z_M), self._best_yaw(
+            place_xy, yaw_of(lift), symmetric=math.pi))
+        self._move_cartesian_high(place_T, "over the place spot")
+        down = place_T.copy()
+        down[2, 3] = surface_z + hang_m + PLACE_DROP_M
+        self._move_line(down, "lower to place", speed=0.4)
+        self.body.set_gripper(self.spec.gripper_max_width_m)
+        self._log("open gripper")
+        up = down.copy()
+        up[2, 3] = SAFE_TCP_Z_M
+        self._move_line(up, "retreat", speed=0.5)
+        self._move_joints(self.spec.observe_q, "back to the observation pose")
+        self.world.settle(0.5)
+
+    # -- task geometry from ground truth --------------------------------------------
+
+    def _aabb(self, body: int):
+        lo, hi = p.getAABB(body, physicsClientId=self.world.client)
+        return np.asarray(lo), np.asarray(hi)
+
+    def _top_z(self, body: int) -> float:
+        return float(self._aabb(body)[1][2])
+
+    def _tcp_T(self) -> np.ndarray:
+        return self.world.link_pose(self.world.tcp_link)
+
+    def _fingertip_below_tcp(self) -> float:
+        """How far the fingertips reach below the TCP when pointing down, metres."""
+        tcp_z = self._tcp_T()[2, 3]
+        low = min(self._aabb_link(f)[0][2] for f in self.world.finger_idx)
+        return float(tcp_z - low)
+
+    def _aabb_link(self, link: int):
+        lo, hi = p.getAABB(self.world.robot_id, link, physicsClientId=self.world.client)
+        return np.asarray(lo), np.asarray(hi)
+
+    def _grasp_pose(self, instance_id: str) -> tuple[np.ndarray, float]:
+        """Top-down grasp pose of the tool centre point and the object's width, metres."""
+        obj = self.world.objects[instance_id]
+        T = self.world.object_pose(instance_id)
+        lo, hi = self._aabb(obj.body_id)
+        centre = (lo + hi) / 2
+        spec = obj.spec
+        # Fingers close along the TCP's y axis, so align the TCP x axis with the
+        # object's long axis and squeeze across the narrow one.
+        long_axis = T[:3, 0]
+        yaw = math.atan2(long_axis[1], long_axis[0])
+        symmetric = math.pi / 2 if spec.shape in ("box", "sphere") else math.pi
+        if spec.shape == "sphere":
+            yaw = math.atan2(centre[1], centre[0])
+        yaw = self._best_yaw(centre[:2], yaw, symmetric)
+        z = float(centre[2])
+        width = float(spec.grasp_width_m or min(spec.extents_m[:2]))
+        return top_down((centre[0], centre[1], z), yaw), width
+
+    def _best_yaw(self, xy, yaw: float, symmetric: float) -> float:
+        """Of the symmetric equivalents of ``yaw``, the one nearest the arm's natural wrist angle.
+
+        Looking down from above the point, the natural heading is along the radial
+        direction from the base; choosing near it avoids wrist flips at joint limits.
+        """
+        natural = math.atan2(xy[1], xy[0])
+        k = round((natural - yaw) / symmetric)
+        candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
+        return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
+
+    def _place_spot(self, task) -> tuple[np.ndarray, float]:
+        """Where to release the target (xy) and the height of the surface below it."""
+        cont = self.world.objects[task.container]
+        T = self.world.object_pose(task.container)
+        if task.family is TaskFamily.PUT_IN:
+            return T[:2, 3].copy(), float(T[2, 3] + cont.spec.floor_top_m)
+        if task.family is TaskFamily.PUT_ON:
+            return T[:2, 3].copy(), self._top_z(cont.body_id)
+        target = self.world.objects[task.target]
+        gap = cont.spec.footprint_radius_m + target.spec.footprint_radius_m + MOVE_TO_SUCCESS_MARGIN_M * 0.4
+        best, best_clear = None, -1.0
+        for ang in np.linspace(-math.pi, math.pi, 16, endpoint=False):
+            xy = T[:2, 3] + gap * np.array([math.cos(ang), math.sin(ang)])
+            r = float(np.hypot(*xy))
+            if not (self.spec.min_reach_m <= r <= self.spec.reach_m):
+                continue
+            clear = min((np.linalg.norm(xy - self.world.object_pose(o)[:2, 3])
+                         - self.world.objects[o].spec.footprint_radius_m
+                         for o in self.world.objects if o not in (task.target, task.container)),
+                        default=1.0)
+            if clear > best_clear:
+                best, best_clear = xy, clear
+        if best is None:
+            raise OracleFailure("no free, reachable spot next to the reference object")
+        return best, 0.0
+
+    # -- motion through the Embodiment ---------------------------------------------------
+
+    def _ik(self, T: np.ndarray, seed) -> np.ndarray:
+        sol = self.kin.solve_ik(T, seed, pos_tol_m=0.003, rot_tol_rad=0.02)
+        if not sol.success:
+            sol = self.kin.solve_ik_multi(T, seed, n_seeds=12, rng=self.rng, pos_tol_m=0.003, rot_tol_rad=0.02)
+        if not sol.success:
+            raise OracleFailure(f"no IK solution for tcp at {np.round(T[:3, 3], 3).tolist()}")
+        return sol.q
+
+    def _execute(self, traj: JointTrajectory, what: str) -> None:
+        res = self.body.follow_joint_trajectory(traj, stop_on_contact=True)
+        self._log(f"{what}: {res.status.value} {res.message}".strip())
+        if not res.reached:
+            raise OracleFailure(f"motion '{what}' ended with {res.status.value}: {res.message}")
+
+    def _move_joints(self, q_goal, what: str) -> None:
+        traj = smoothstep_move(self.world.arm_q(), q_goal, self.spec.velocity_limits, self.speed_scale)
+        self._execute(traj, what)
+
+    def _move_cartesian_high(self, goal_T: np.ndarray, what: str) -> None:
+        """Transit at a safe height: rise if needed, then a straight line over, as IK waypoints."""
+        start = self._tcp_T()
+        if start[2, 3] < SAFE_TCP_Z_M - 0.01:
+            up = start.copy()
+            up[2, 3] = SAFE_TCP_Z_M
+            self._move_line(up, f"{what} (rise)")
+            start = up
+        self._move_line(goal_T, what, n=12, start=start)
+
+    def _move_line(self, goal_T: np.ndarray, what: str, speed: float = 1.0, n: int = 8,
+                   start: np.ndarray | None = None) -> None:
+        """Straight-line TCP motion with linear yaw interpolation (both top-down)."""
+        start = self._tcp_T() if start is None else start
+        q = self.world.arm_q()
+        path = [q]
+        y0, y1 = yaw_of(start), yaw_of(goal_T)
+        dyaw = math.remainder(y1 - y0, 2 * math.pi)
+        for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+            pos = (1 - s) * start[:3, 3] + s * goal_T[:3, 3]
+            q = self._ik(top_down(pos, y0 + s * dyaw), q)
+            if np.max(np.abs(q - path[-1])) > 0.6:
+                raise OracleFailure(f"IK jumped along the straight line '{what}'")
+            path.append(q)
+        traj = retime_path(np.array(path), self.spec.velocity_limits, self.speed_scale * speed)
+        self._execute(traj, what)
+
+    def _log(self, line: str) -> None:
+        self.report.steps.append(f"t={self.world.sim_time_s:6.2f}s {line}")
+        log.debug(line)

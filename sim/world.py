@@ -1,0 +1,346 @@
+"""The pybullet workcell: a table, one robot arm with a gripper and wrist camera, objects.
+
+``SimWorld`` owns the physics client and the ground truth. Only ``unimanip.sim``
+(judges, oracles, the oracle perception backend) may read that ground truth; the
+agent side sees the world through :class:`unimanip.sim.embodiment.SimEmbodiment`.
+
+Frames: the world frame is the robot base frame of a fixed arm, with the table top
+at z = 0. Units: metres, radians, seconds, newtons.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+import pybullet as p
+
+from unimanip.geometry import invert, pose, quat_xyzw
+from unimanip.robots import RobotSpec, get_robot
+from unimanip.sim.config import SimConfig
+from unimanip.sim.objects import ObjectSpec, load_object_library, spawn_object
+from unimanip.sim.placement import place_objects
+from unimanip.sim.scene import Scene
+
+log = logging.getLogger(__name__)
+
+TABLE_THICKNESS_M = 0.04
+
+
+@dataclass
+class SimObject:
+    """One object instance in the world (ground truth: simulator side only)."""
+
+    instance_id: str
+    spec: ObjectSpec
+    body_id: int
+    initial_T: np.ndarray = field(repr=False)
+    """(4, 4) pose after the scene settled."""
+    max_lift_m: float = 0.0
+    """Highest rise above the settled pose during the episode, metres."""
+    grasped: bool = False
+    """Whether both fingers ever held it off the table."""
+
+
+class SimWorld:
+    """A pybullet DIRECT world built from a scene, deterministic for a given seed."""
+
+    def __init__(self, scene: Scene, seed: int = 0, config: Optional[SimConfig] = None,
+                 robot: Optional[str] = None) -> None:
+        self.scene = scene
+        self.seed = seed
+        self.config = config or SimConfig()
+        self.rng = np.random.default_rng(seed)
+        self.spec: RobotSpec = get_robot(robot or scene.robot)
+        self.client = p.connect(p.DIRECT)
+        self.sim_time_s = 0.0
+        self._step_callbacks: list[Callable[["SimWorld"], None]] = []
+        self._weld: Optional[int] = None
+        self.held_body: Optional[int] = None
+        self._gripper_closing = False
+        try:
+            self._build()
+        except Exception:
+            self.close()
+            raise
+
+    # -- construction -------------------------------------------------------------
+
+    def _build(self) -> None:
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.config.timestep_s,
+            numSolverIterations=self.config.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=c,
+        )
+        self.table_id = self._make_table()
+        self._load_robot()
+        library = load_object_library()
+        self.objects: dict[str, SimObject] = {}
+        for placed in place_objects(self.scene, library, self.spec, self.rng):
+            body = spawn_object(c, placed.spec, (placed.x_m, placed.y_m), placed.yaw_rad)
+            self.objects[placed.instance_id] = SimObject(placed.instance_id, placed.spec, body, np.eye(4))
+        self.settle(self.config.settle_s)
+        for obj in self.objects.values():
+            obj.initial_T = self.body_pose(obj.body_id)
+            obj.max_lift_m = 0.0
+            obj.grasped = False
+
+    def _make_table(self) -> int:
+        c = self.client
+        t = self.scene.table
+        half = [t.size_m[0] / 2, t.size_m[1] / 2, TABLE_THICKNESS_M / 2]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=t.rgba, physicsClientId=c)
+        body = p.createMultiBody(0, col, vis, [t.x_offset_m + half[0], 0.0, -half[2]], physicsClientId=c)
+        p.changeDynamics(body, -1, lateralFriction=0.8, restitution=0.0, physicsClientId=c)
+        # A floor far below catches anything knocked off, so "fell off" is measurable.
+        floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        self.floor_id = p.createMultiBody(0, floor, -1, [0, 0, -0.75], physicsClientId=c)
+        return body
+
+    def _load_robot(self) -> None:
+        c, spec = self.client, self.spec
+        self.robot_id = p.loadURDF(str(spec.urdf_path), [0, 0, 0], useFixedBase=True,
+                                   flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+        self.joint_index: dict[str, int] = {}
+        self.link_index: dict[str, int] = {spec.base_link: -1}
+        self.effort: dict[str, float] = {}
+        for j in range(p.getNumJoints(self.robot_id, physicsClientId=c)):
+            info = p.getJointInfo(self.robot_id, j, physicsClientId=c)
+            name, link = info[1].decode(), info[12].decode()
+            self.joint_index[name] = j
+            self.link_index[link] = j
+            self.effort[name] = float(info[10]) if info[10] > 0 else 50.0
+        self.arm_idx = [self.joint_index[n] for n in spec.arm_joints]
+        self.finger_idx = [self.joint_index[n] for n in spec.finger_joints]
+        self.finger_links = set(self.finger_idx)  # a joint's index is its child link's
+        self.gripper_link = self.link_index.get("gripper_base", self.link_index[spec.flange_link])
+        self.tcp_link = self.link_index[spec.tcp_frame]
+        self.camera_link = self.link_index[spec.camera_frame]
+        for j in self.finger_idx:
+            p.changeDynamics(self.robot_id, j, lateralFriction=1.5, spinningFriction=0.02,
+                             frictionAnchor=1, physicsClientId=c)
+        self.reset_arm(spec.home_q)
+        half = spec.gripper_max_width_m / 2
+        for j in self.finger_idx:
+            p.resetJointState(self.robot_id, j, half, physicsClientId=c)
+        self._arm_target = np.asarray(spec.home_q, dtype=float)
+        self._arm_target_vel = np.zeros(spec.dof)
+        self._finger_target = half
+        self._finger_force = 40.0
+        self._apply_controls()
+
+    # -- ground truth (simulator side only) ---------------------------------------
+
+    def body_pose(self, body_id: int) -> np.ndarray:
+        pos, quat = p.getBasePositionAndOrientation(body_id, physicsClientId=self.client)
+        return pose(pos, quat)
+
+    def object_pose(self, instance_id: str) -> np.ndarray:
+        """(4, 4) ground-truth pose of an object in the world (= base) frame."""
+        return self.body_pose(self.objects[instance_id].body_id)
+
+    def object_speed(self, instance_id: str) -> float:
+        lin, _ = p.getBaseVelocity(self.objects[instance_id].body_id, physicsClientId=self.client)
+        return float(np.linalg.norm(lin))
+
+    def link_pose(self, link: int) -> np.ndarray:
+        if link == -1:
+            return self.body_pose(self.robot_id)
+        st = p.getLinkState(self.robot_id, link, computeForwardKinematics=True, physicsClientId=self.client)
+        return pose(st[4], st[5])
+
+    def world_T_base(self) -> np.ndarray:
+        return self.body_pose(self.robot_id)
+
+    def contacts_between(self, body_a: int, body_b: int, link_a: Optional[int] = None) -> list:
+        kw = {"linkIndexA": link_a} if link_a is not None else {}
+        return p.getContactPoints(body_a, body_b, physicsClientId=self.client, **kw)
+
+    def fingers_touching(self, body_id: int) -> bool:
+        """Whether both finger pads are in contact with ``body_id``."""
+        return all(self.contacts_between(self.robot_id, body_id, link_a=f) for f in self.finger_idx)
+
+    def body_name(self, body_id: int) -> str:
+        if body_id == self.table_id:
+            return "table"
+        if body_id == self.floor_id:
+            return "floor"
+        if body_id == self.robot_id:
+            return "robot"
+        for obj in self.objects.values():
+            if obj.body_id == body_id:
+                return obj.instance_id
+        return f"body{body_id}"
+
+    # -- robot state and commands (used by SimEmbodiment) --------------------------
+
+    def reset_arm(self, q) -> None:
+        """Teleport the arm (scene set-up only, never during an episode)."""
+        for j, v in zip(self.arm_idx, q):
+            p.resetJointState(self.robot_id, j, float(v), physicsClientId=self.client)
+        self._arm_target = np.asarray(q, dtype=float)
+
+    def arm_q(self) -> np.ndarray:
+        states = p.getJointStates(self.robot_id, self.arm_idx, physicsClientId=self.client)
+        return np.array([s[0] for s in states])
+
+    def arm_qd(self) -> np.ndarray:
+        states = p.getJointStates(self.robot_id, self.arm_idx, physicsClientId=self.client)
+        return np.array([s[1] for s in states])
+
+    def gripper_opening(self) -> float:
+        states = p.getJointStates(self.robot_id, self.finger_idx, physicsClientId=self.client)
+        return float(sum(s[0] for s in states))
+
+    def set_arm_target(self, q, qd=None) -> None:
+        self._arm_target = np.asarray(q, dtype=float)
+        self._arm_target_vel = np.zeros(self.spec.dof) if qd is None else np.asarray(qd, dtype=float)
+
+    def set_finger_target(self, width_m: float, force_n: float) -> None:
+        width_m = float(np.clip(width_m, 0.0, self.spec.gripper_max_width_m))
+        opening = width_m > self.gripper_opening() + 0.002
+        if opening:
+            self.release_weld()
+        self._gripper_closing = not opening
+        self._finger_target = width_m / 2
+        self._finger_force = float(force_n)
+
+    def _apply_controls(self) -> None:
+        c, rid = self.client, self.robot_id
+        forces = [self.effort[n] for n in self.spec.arm_joints]
+        p.setJointMotorControlArray(
+            rid, self.arm_idx, p.POSITION_CONTROL, targetPositions=list(self._arm_target),
+            targetVelocities=list(self._arm_target_vel), forces=forces,
+            positionGains=[0.3] * len(forces), velocityGains=[1.0] * len(forces), physicsClientId=c)
+        # Each finger gets half the grip force: they squeeze against each other.
+        p.setJointMotorControlArray(
+            rid, self.finger_idx, p.POSITION_CONTROL, targetPositions=[self._finger_target] * 2,
+            forces=[self._finger_force / 2] * 2, positionGains=[0.2] * 2, physicsClientId=c)
+
+    # -- the weld assist ----------------------------------------------------------------
+
+    def _update_weld(self) -> None:
+        if not self.config.weld_assist:
+            return
+        if self._weld is not None:
+            tcp = self.link_pose(self.tcp_link)[:3, 3]
+            obj = self.body_pose(self.held_body)[:3, 3]
+            if np.linalg.norm(obj - tcp) > 0.06 or not self._gripper_closing:
+                self.release_weld()
+            return
+        if not self._gripper_closing:
+            return
+        for obj in self.objects.values():
+            if self.fingers_touching(obj.body_id):
+                self._make_weld(obj.body_id)
+                return
+
+    def _make_weld(self, body: int) -> None:
+        c = self.client
+        gripper_T = self.link_pose(self.gripper_link)
+        rel = invert(gripper_T) @ self.body_pose(body)
+        # pybullet's parent frame is relative to the link's centre of mass frame.
+        com = p.getLinkState(self.robot_id, self.gripper_link, physicsClientId=c)
+        link_T_com = pose(com[2], com[3])
+        com_rel = invert(link_T_com) @ rel
+        self._weld = p.createConstraint(
+            self.robot_id, self.gripper_link, body, -1, p.JOINT_FIXED, [0, 0, 0],
+            parentFramePosition=list(com_rel[:3, 3]), childFramePosition=[0, 0, 0],
+            parentFrameOrientation=list(quat_xyzw(com_rel)), childFrameOrientation=[0, 0, 0, 1],
+            physicsClientId=c)
+        p.changeConstraint(self._weld, maxForce=self.config.weld_max_force_n, physicsClientId=c)
+        self.held_body = body
+        log.debug("weld assist on %s", self.body_name(body))
+
+    def release_weld(self) -> None:
+        if self._weld is not None:
+            p.removeConstraint(self._weld, physicsClientId=self.client)
+            log.debug("weld assist off %s", self.body_name(self.held_body))
+        self._weld = None
+        self.held_body = None
+
+    # -- stepping -------------------------------------------------------------------
+
+    def add_step_callback(self, fn: Callable[["SimWorld"], None]) -> None:
+        """Call ``fn(world)`` after every physics step (video recorders, fault injectors)."""
+        self._step_callbacks.append(fn)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self._apply_controls()
+            p.stepSimulation(physicsClientId=self.client)
+            self.sim_time_s += self.config.timestep_s
+            self._update_weld()
+            self._monitor()
+            for fn in self._step_callbacks:
+                fn(self)
+
+    def settle(self, seconds: float) -> None:
+        self.step(int(round(seconds / self.config.timestep_s)))
+
+    def _monitor(self) -> None:
+        # Every 8th step (30 Hz) is plenty to catch a lift or a grasp.
+        if int(round(self.sim_time_s / self.config.timestep_s)) % 8:
+            return
+        for obj in self.objects.values():
+            z = self.body_pose(obj.body_id)[2, 3]
+            lift = z - obj.initial_T[2, 3] if obj.initial_T is not None else 0.0
+            obj.max_lift_m = max(obj.max_lift_m, float(lift))
+            if lift > 0.01 and self.fingers_touching(obj.body_id):
+                obj.grasped = True
+
+    def arm_contacts(self) -> list[tuple[str, str, float]]:
+        """(robot link, other body, normal force N) for contacts that should stop motion.
+
+        Finger pads may touch objects (grasping) and the held object may touch
+        anything; arm links touching anything, and fingers pressing on the table
+        harder than ``finger_stop_force_n``, are reported.
+        """
+        out = []
+        for cp in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client):
+            link, other, force = cp[3], cp[2], cp[9]
+            if other == self.robot_id or other == self.held_body:
+                continue
+            if link in self.finger_links:
+                if other == self.table_id and force > self.config.finger_stop_force_n:
+                    out.append(("finger", "table", force))
+                continue
+            if force > self.config.contact_stop_force_n:
+                out.append((self._link_name(link), self.body_name(other), force))
+        return out
+
+    def _link_name(self, link: int) -> str:
+        for name, idx in self.link_index.items():
+            if idx == link:
+                return name
+        return f"link{link}"
+
+    def close(self) -> None:
+        if self.client is not None and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):  # pragma: no cover - best effort at interpreter exit
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def yaw_of(T: np.ndarray) -> float:
+    """Heading of a pose's x axis about world +z, radians."""
+    return math.atan2(T[1, 0], T[0, 0])

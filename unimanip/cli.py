@@ -1,0 +1,237 @@
+"""The ``unimanip`` command line (Typer; rich output lives here and only here).
+
+Exit codes: 0 success, 1 the task failed, 2 bad input (unknown scene, malformed file,
+invalid option). A user's mistake gets a one-line reason, never a traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from unimanip.errors import UniManipError
+
+EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+app = typer.Typer(help="UniManip: zero-shot manipulation through an Agentic Operational Graph.",
+                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+scenes_app = typer.Typer(help="List and look at the named scenes.", no_args_is_help=True)
+sim_app = typer.Typer(help="Run the simulator directly (scripted oracle).", no_args_is_help=True)
+robots_app = typer.Typer(help="Registered robots.", no_args_is_help=True)
+app.add_typer(scenes_app, name="scenes")
+app.add_typer(sim_app, name="sim")
+app.add_typer(robots_app, name="robots")
+
+out = Console()
+err = Console(stderr=True)
+
+
+def user_errors(fn):
+    """Turn the project's own errors into a one-line message and exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except UniManipError as exc:
+            err.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+            raise typer.Exit(EXIT_BAD_INPUT) from None
+        except KeyboardInterrupt:
+            err.print("[yellow]interrupted[/]")
+            raise typer.Exit(130) from None
+
+    return wrapper
+
+
+@app.callback()
+def _root(verbose: bool = typer.Option(False, "--verbose", "-v", help="Log progress to stderr.")) -> None:
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+
+
+def _image_size(size: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in size.lower().split("x"))
+        if w < 32 or h < 24:
+            raise ValueError
+        return w, h
+    except ValueError:
+        raise UniManipError(f"--size must look like 640x480 (at least 32x24), got {size!r}") from None
+
+
+def _config(size: str = "640x480", noise: bool = True):
+    from unimanip.sim.config import SimConfig
+
+    w, h = _image_size(size)
+    return SimConfig(wrist_width=w, wrist_height=h, depth_noise=noise)
+
+
+# -- scenes ----------------------------------------------------------------------------
+
+
+@scenes_app.command("list")
+@user_errors
+def scenes_list(as_json: bool = typer.Option(False, "--json", help="Print JSON."),
+                suite: Optional[str] = typer.Option(None, help="Only this suite (vla, clutter, ...).")) -> None:
+    """Every named scene with its suite and command."""
+    from unimanip.sim.scene import named_scenes
+
+    scenes = [s for s in named_scenes().values() if suite is None or s.suite == suite]
+    if suite is not None and not scenes:
+        known = sorted({s.suite for s in named_scenes().values()})
+        raise UniManipError(f"no scenes in suite {suite!r}; suites: {', '.join(known)}")
+    if as_json:
+        print(json.dumps([{
+            "name": s.name, "suite": s.suite, "title": s.title, "task_format": s.task_format,
+            "command": s.command, "family": s.task.family.value, "target": s.task.target,
+            "container": s.task.container, "distractors": s.distractors, "robot": s.robot,
+        } for s in scenes], indent=2))
+        return
+    table = Table(title=f"{len(scenes)} named scenes")
+    for col in ("scene", "suite", "format", "command", "distractors"):
+        table.add_column(col)
+    for s in scenes:
+        table.add_row(s.name, s.suite, s.task_format, s.command, ", ".join(s.distractors) or "-")
+    out.print(table)
+
+
+@scenes_app.command("show")
+@user_errors
+def scenes_show(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
+                out_path: Path = typer.Option(..., "--out", help="PNG file to write."),
+                seed: int = typer.Option(0, help="Randomisation seed."),
+                robot: Optional[str] = typer.Option(None, help="Override the scene's robot (a1, rm65)."),
+                size: str = typer.Option("640x480", help="Wrist image size WxH.")) -> None:
+    """Write a picture of a scene: third-person view, wrist RGB and wrist depth."""
+    from unimanip.motion.trajectory import smoothstep_move
+    from unimanip.sim.embodiment import SimEmbodiment
+    from unimanip.sim.render import save_scene_picture, third_person_camera
+    from unimanip.sim.scene import load_scene
+    from unimanip.sim.world import SimWorld
+
+    if out_path.suffix.lower() != ".png":
+        raise UniManipError(f"--out must be a .png file, got {out_path}")
+    sc = load_scene(scene)
+    with SimWorld(sc, seed=seed, config=_config(size), robot=robot) as world:
+        body = SimEmbodiment(world)
+        body.follow_joint_trajectory(smoothstep_move(world.arm_q(), world.spec.observe_q,
+                                                     world.spec.velocity_limits))
+        obs = body.observe()
+        cam, cam_T = third_person_camera(world, 640, 480)
+        save_scene_picture(out_path, cam.render_rgb(cam_T), obs.rgb, obs.depth,
+                           f"{sc.name} (seed {seed}): \"{sc.command}\"")
+    out.print(f"wrote [bold]{out_path}[/]")
+
+
+# -- sim ---------------------------------------------------------------------------------
+
+
+@sim_app.command("oracle")
+@user_errors
+def sim_oracle(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
+               seed: int = typer.Option(0, help="Randomisation seed."),
+               robot: Optional[str] = typer.Option(None, help="Override the scene's robot (a1, rm65)."),
+               as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+               video: Optional[Path] = typer.Option(None, help="Write a GIF of the episode."),
+               size: str = typer.Option("320x240", help="Wrist image size WxH.")) -> None:
+    """Solve a scene with the scripted oracle (reads ground truth) and print the judge's verdict."""
+    from unimanip.sim.episode import run_oracle_episode
+    from unimanip.sim.scene import load_scene
+
+    if video is not None and video.suffix.lower() != ".gif":
+        raise UniManipError(f"--video must be a .gif file, got {video}")
+    sc = load_scene(scene)
+    result = run_oracle_episode(sc, seed=seed, robot=robot, config=_config(size), video_path=video)
+    if as_json:
+        print(json.dumps(result.to_dict()))
+    else:
+        _print_verdict(result)
+    raise typer.Exit(EXIT_OK if result.success else EXIT_TASK_FAILED)
+
+
+def _print_verdict(result) -> None:
+    j = result.judge
+    colour = "green" if result.success else "red"
+    out.print(f"[bold]{result.scene}[/] seed {result.seed} ({result.robot}, {result.agent}): "
+              f"[bold {colour}]{'SUCCESS' if result.success else 'FAILED'}[/] — {j.reason}")
+    table = Table(show_header=False, box=None)
+    for name, ok in j.checks.items():
+        table.add_row("[green]✓[/]" if ok else "[red]✗[/]", name.replace("_", " "))
+    out.print(table)
+    if result.failure:
+        out.print(f"oracle: {result.failure}")
+    out.print(f"target grasped: {j.target_grasped}; distractors grasped: "
+              f"{', '.join(j.distractors_grasped) or 'none'}; "
+              f"sim {result.sim_time_s:.1f} s, wall {result.wall_time_s:.1f} s")
+    if result.video:
+        out.print(f"video: {result.video}")
+
+
+# -- robots ------------------------------------------------------------------------------
+
+
+@robots_app.command("list")
+@user_errors
+def robots_list(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """Robots registered in the ``unimanip.robots`` entry-point group."""
+    from unimanip.robots import ROBOTS
+
+    rows = []
+    for name in ROBOTS.names():
+        spec = ROBOTS.get(name)
+        rows.append({"name": name, "title": spec.title, "dof": spec.dof, "urdf": str(spec.urdf_path),
+                     "origin": ROBOTS.origin(name)})
+    if as_json:
+        print(json.dumps(rows, indent=2))
+        return
+    table = Table(title="robots")
+    for col in ("name", "title", "dof", "origin"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(r["name"], r["title"], str(r["dof"]), r["origin"])
+    out.print(table)
+
+
+# -- demo --------------------------------------------------------------------------------
+
+
+@app.command("demo")
+@user_errors
+def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Folder for the pictures."),
+         scene: str = typer.Option("vla12_put_orange_in_yellow_plate", help="Scene to run."),
+         seed: int = typer.Option(0, help="Randomisation seed.")) -> None:
+    """A scripted demo episode: a picture of the scene, then the oracle solving it, as a GIF."""
+    from unimanip.sim.episode import run_oracle_episode
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    scenes_show(scene=scene, out_path=out_dir / "scene.png", seed=seed, robot=None, size="640x480")
+    with out.status("running the scripted oracle..."):
+        from unimanip.sim.scene import load_scene
+
+        result = run_oracle_episode(load_scene(scene), seed=seed, config=_config("320x240"),
+                                    video_path=out_dir / "episode.gif")
+    (out_dir / "result.json").write_text(json.dumps(result.to_dict(), indent=2))
+    _print_verdict(result)
+    out.print(f"pictures in [bold]{out_dir}[/]: scene.png, episode.gif, result.json")
+    raise typer.Exit(EXIT_OK if result.success else EXIT_TASK_FAILED)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except SystemExit:
+        raise
+    sys.exit(0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
