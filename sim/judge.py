@@ -12,7 +12,6 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-import pybullet as p
 
 from unimanip.geometry import invert
 from unimanip.sim.placement import MOVE_TO_SUCCESS_MARGIN_M
@@ -45,11 +44,6 @@ class JudgeResult:
         return asdict(self)
 
 
-def _aabb(world: SimWorld, body: int) -> tuple[np.ndarray, np.ndarray]:
-    lo, hi = p.getAABB(body, physicsClientId=world.client)
-    return np.asarray(lo), np.asarray(hi)
-
-
 def _local_xy(world: SimWorld, container_id: str, point_world) -> np.ndarray:
     T = world.object_pose(container_id)
     return (invert(T) @ np.append(np.asarray(point_world, dtype=float), 1.0))[:2]
@@ -62,10 +56,10 @@ def _inside_container(world: SimWorld, instance_id: str, container_id: str) -> t
     centre = world.object_pose(instance_id)[:3, 3]
     inside = bool(cont.spec.contains_xy(_local_xy(world, container_id, centre)))
     base_z = world.object_pose(container_id)[2, 3]
-    lo, _ = _aabb(world, obj.body_id)
+    lo, _ = world.object_aabb(instance_id)
     floor_z = base_z + cont.spec.floor_top_m
     above_floor = bool(lo[2] >= floor_z - 0.012)
-    _, cont_hi = _aabb(world, cont.body_id)
+    _, cont_hi = world.object_aabb(container_id)
     low_enough = bool(lo[2] <= cont_hi[2] + 0.01)
     return inside, above_floor, low_enough
 
@@ -87,8 +81,8 @@ def judge(world: SimWorld) -> JudgeResult:
         t_xy = world.object_pose(task.target)[:2, 3]
         b_xy = world.object_pose(task.container)[:2, 3]
         offset = float(np.linalg.norm(t_xy - b_xy))
-        lo, _ = _aabb(world, target.body_id)
-        _, base_hi = _aabb(world, base.body_id)
+        lo, _ = world.object_aabb(task.target)
+        _, base_hi = world.object_aabb(task.container)
         measures["horizontal_offset_m"] = offset
         checks["target_centred_on_base"] = offset <= 0.5 * min(base.spec.extents_m[:2])
         checks["target_resting_on_base"] = bool(lo[2] >= base_hi[2] - 0.01) and bool(
@@ -98,7 +92,7 @@ def judge(world: SimWorld) -> JudgeResult:
         t_T, r_T = world.object_pose(task.target), world.object_pose(task.container)
         dist = float(np.linalg.norm(t_T[:2, 3] - r_T[:2, 3]))
         limit = target.spec.footprint_radius_m + ref.spec.footprint_radius_m + MOVE_TO_SUCCESS_MARGIN_M
-        lo, _ = _aabb(world, target.body_id)
+        lo, _ = world.object_aabb(task.target)
         moved = float(np.linalg.norm(t_T[:2, 3] - target.initial_T[:2, 3]))
         measures.update(distance_to_reference_m=dist, success_radius_m=limit, moved_m=moved)
         checks["target_next_to_reference"] = dist <= limit
@@ -110,7 +104,7 @@ def judge(world: SimWorld) -> JudgeResult:
                                  and not any(world.contacts_between(world.robot_id, target.body_id, link_a=f)
                                              for f in world.finger_idx))
     checks["target_at_rest"] = world.object_speed(task.target) < REST_SPEED_MPS
-    fell = [o.instance_id for o in world.objects.values() if _aabb(world, o.body_id)[0][2] < FELL_BELOW_M]
+    fell = [o.instance_id for o in world.objects.values() if world.object_aabb(o.instance_id)[0][2] < FELL_BELOW_M]
     checks["nothing_fell_off_table"] = not fell
     if task.family in (TaskFamily.PUT_IN, TaskFamily.PUT_ON):
         up = world.object_pose(task.container)[:3, 2]

@@ -82,7 +82,7 @@ class PickPlaceOracle:
         grasp_T, width = self._grasp_pose(task.target)
         self.body.set_gripper(min(self.spec.gripper_max_width_m, width + 0.03))
         pre = grasp_T.copy()
-        pre[2, 3] = max(SAFE_TCP_Z_M, self._top_z(target.body_id) + APPROACH_CLEARANCE_M)
+        pre[2, 3] = max(SAFE_TCP_Z_M, self._top_z(task.target) + APPROACH_CLEARANCE_M)
         self._move_joints(self._ik(pre, self.world.arm_q()), "above the target")
         # Now pointing down: keep the fingertips off the table for low objects.
         grasp_T[2, 3] = max(grasp_T[2, 3], self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M)
@@ -93,7 +93,7 @@ class PickPlaceOracle:
             raise OracleFailure("the gripper closed on nothing")
         # Where the object's lowest point sits below the tool centre point while held.
         tcp_z = self._tcp_T()[2, 3]
-        hang_m = tcp_z - self._aabb(target.body_id)[0][2]
+        hang_m = tcp_z - self._aabb(task.target)[0][2]
         lift = grasp_T.copy()
         lift[2, 3] = SAFE_TCP_Z_M
         self._move_line(lift, "lift", speed=0.5)
@@ -114,12 +114,11 @@ class PickPlaceOracle:
 
     # -- task geometry from ground truth --------------------------------------------
 
-    def _aabb(self, body: int):
-        lo, hi = p.getAABB(body, physicsClientId=self.world.client)
-        return np.asarray(lo), np.asarray(hi)
+    def _aabb(self, instance_id: str):
+        return self.world.object_aabb(instance_id)
 
-    def _top_z(self, body: int) -> float:
-        return float(self._aabb(body)[1][2])
+    def _top_z(self, instance_id: str) -> float:
+        return float(self._aabb(instance_id)[1][2])
 
     def _tcp_T(self) -> np.ndarray:
         return self.world.link_pose(self.world.tcp_link)
@@ -138,7 +137,7 @@ class PickPlaceOracle:
         """Top-down grasp pose of the tool centre point and the object's width, metres."""
         obj = self.world.objects[instance_id]
         T = self.world.object_pose(instance_id)
-        lo, hi = self._aabb(obj.body_id)
+        lo, hi = self._aabb(instance_id)
         centre = (lo + hi) / 2
         spec = obj.spec
         # Fingers close along the TCP's y axis, so align the TCP x axis with the
@@ -171,7 +170,7 @@ class PickPlaceOracle:
         if task.family is TaskFamily.PUT_IN:
             return T[:2, 3].copy(), float(T[2, 3] + cont.spec.floor_top_m)
         if task.family is TaskFamily.PUT_ON:
-            return T[:2, 3].copy(), self._top_z(cont.body_id)
+            return T[:2, 3].copy(), self._top_z(task.container)
         target = self.world.objects[task.target]
         gap = cont.spec.footprint_radius_m + target.spec.footprint_radius_m + MOVE_TO_SUCCESS_MARGIN_M * 0.4
         best, best_clear = None, -1.0

@@ -147,6 +147,15 @@ class SimWorld:
         """(4, 4) ground-truth pose of an object in the world (= base) frame."""
         return self.body_pose(self.objects[instance_id].body_id)
 
+    def object_aabb(self, instance_id: str) -> tuple[np.ndarray, np.ndarray]:
+        """Exact world-frame bounds (lo, hi) of an object's geometry, metres.
+
+        pybullet's own getAABB pads convex hulls by their collision margin and is
+        loose for tilted compounds; the object's geometry gives the real extent.
+        """
+        obj = self.objects[instance_id]
+        return obj.spec.world_aabb(self.body_pose(obj.body_id))
+
     def object_speed(self, instance_id: str) -> float:
         lin, _ = p.getBaseVelocity(self.objects[instance_id].body_id, physicsClientId=self.client)
         return float(np.linalg.norm(lin))

@@ -1,0 +1,695 @@
+"""The simulator's object library: a validated YAML table of objects and a spawner.
+
+Objects are data: ``sim/data/objects.yaml`` lists every object the paper's tables name
+(fruit and vegetables, cubes, plates, bowls, a basket) with its size, mass, friction,
+colour and semantic attributes. :func:`load_object_library` validates the table with
+pydantic and turns each entry into a frozen :class:`ObjectSpec`; :func:`spawn_object`
+builds the pybullet body from the shape generators in :mod:`unimanip.sim.shapes`.
+
+Units are SI throughout (metres, kilograms, radians). Frames:
+
+* An object's *local frame* has z up and, for elongated things, x along the long axis
+  as it rests on the table. ``extents_m`` are the full sizes along those axes in the
+  resting pose (for round containers x and y are the circumscribed rim diameter).
+* The pybullet *body frame origin* (what ``getBasePositionAndOrientation`` reports,
+  since the inertial frame is left at the origin) is
+
+  - for graspable objects (role ``manipulatable`` or ``both``, i.e. fruit and cubes):
+    the **geometric centre**, the centre of the resting bounding box, so a simulator
+    pose is the object's centre and the lowest point is ``height_m / 2`` below it;
+  - for pure containers (plates, bowls, the basket): the **base**, the centre of the
+    bottom of the floor, so the lowest point is at the origin.
+
+  :attr:`ObjectSpec.origin_height_m` gives that offset, and :meth:`ObjectSpec.base_z`,
+  :meth:`ObjectSpec.top_z` and :meth:`ObjectSpec.floor_z` convert a world origin height
+  into the world heights of the lowest point, the top and the support surface.
+
+For heights of a body that is not upright (a banana leaning in a bowl), use
+:meth:`ObjectSpec.world_aabb` / :func:`object_top_z` with the body's pose: they are
+exact, whereas pybullet's ``getAABB`` boxes the rotated local bounds plus margins and
+reads up to ~1 cm low.
+
+Friction values are the object's own; pybullet combines them with the other body's
+(lateral: product; rolling and spinning: ``r_a * f_b + r_b * f_a``), so the effective
+values depend on the table's and the gripper pads' friction.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from scipy.spatial import ConvexHull, HalfspaceIntersection
+from scipy.spatial.transform import Rotation
+
+from unimanip.errors import SceneError
+from unimanip.sim.shapes import (
+    CONTAINER_SHAPES,
+    BodyGeometry,
+    ShapeParams,
+    build_geometry,
+)
+
+log = logging.getLogger(__name__)
+
+DEFAULT_LIBRARY_PATH = Path(__file__).resolve().parent / "data" / "objects.yaml"
+"""The packaged object table."""
+
+_HULL_MARGIN_M = 0.001
+"""pybullet's collision margin for convex hulls (getDynamicsInfo reports it)."""
+
+_MAX_ARRAY_SHAPES = 16
+"""pybullet's createCollisionShapeArray silently keeps only the first 16 children."""
+
+MAX_GRASP_WIDTH_M = 0.055
+"""Widest object the 60 mm two-finger gripper may be asked to grasp (5 mm clearance)."""
+
+Role = Literal["manipulatable", "container", "both"]
+Shape = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket"]
+
+# Which geometry knobs make sense for which shape class (anything else is a typo).
+_LOFT_KNOBS = {"squareness", "tip_ratio", "star_points", "star_depth"}
+_GEOMETRY_KNOBS: dict[str, set[str]] = {
+    "sphere": set(),
+    "ellipsoid": _LOFT_KNOBS,
+    "elongated": _LOFT_KNOBS | {"bend_m"},
+    "box": set(),
+    "plate": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
+    "bowl": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
+    "basket": {"floor_thickness_m", "wall_thickness_m"},
+}
+_NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+# --------------------------------------------------------------------------- the spec
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One object of the library, as the scene loader, judges and oracle see it.
+
+    Sizes in metres, mass in kilograms; see the module docstring for the frames.
+    Container-only fields (``interior_*``, ``floor_top_m``) are also set for a cube,
+    which is both graspable and a support ("blue cube on green cube").
+    """
+
+    name: str
+    """Library key, e.g. ``"orange"``, ``"yellow_plate"``, ``"blue_cube"``."""
+    category: str
+    """What it is, e.g. ``"orange"``, ``"plate"``, ``"cube"``."""
+    colour: str
+    """Colour name a person would use, e.g. ``"yellow"``."""
+    rgba: tuple[float, float, float, float]
+    """Visual colour, components in [0, 1]."""
+    shape: Shape
+    """Shape class: sphere, ellipsoid, elongated, box, plate, bowl or basket."""
+    material: str
+    """organic, plastic, ceramic, wicker, wood (or a material the YAML adds)."""
+    role: Role
+    """``manipulatable`` (can be picked), ``container`` (things go in/on it) or ``both``."""
+    extents_m: tuple[float, float, float]
+    """Full size along local x, y, z when resting, metres."""
+    mass_kg: float
+    lateral_friction: float
+    rolling_friction: float
+    """Rolling-resistance lever arm, metres (pybullet's rollingFriction)."""
+    spinning_friction: float
+    """Torsional friction lever arm about the contact normal, metres."""
+    restitution: float
+    linear_damping: float
+    angular_damping: float
+    grasp_width_m: float | None
+    """Width across the narrowest horizontal axis (what the fingers close on), metres;
+    None for objects that are not grasped (containers)."""
+    aliases: tuple[str, ...]
+    """Other words for it, e.g. ``("dish",)`` for a plate."""
+    geometry: ShapeParams
+    """Shape-specific knobs (see :class:`unimanip.sim.shapes.ShapeParams`)."""
+    floor_top_m: float | None = None
+    """Height of the support surface (container floor top, cube top) above the object's
+    lowest point, metres; None for objects nothing is put into or onto."""
+    interior_half_extents_m: tuple[float, float] | None = None
+    """Half-size (x, y) of the interior footprint in the local frame, metres: for round
+    containers both are the interior radius at the rim."""
+    interior_round: bool = False
+    """True when the interior footprint is a disc (plates, bowls)."""
+    footprint_radius_m: float = 0.0
+    """Radius of a vertical cylinder about the origin that holds the whole body (collision
+    and visual), metres -- valid at any yaw, for collision-free placement. Computed from
+    the generated geometry at load time."""
+    notes: str = ""
+
+    # ---- derived sizes
+
+    @property
+    def is_graspable(self) -> bool:
+        return self.role in ("manipulatable", "both")
+
+    @property
+    def is_container(self) -> bool:
+        """True for objects other things are put in or on (containers and cubes)."""
+        return self.role in ("container", "both")
+
+    @property
+    def height_m(self) -> float:
+        """Height when resting, metres."""
+        return self.extents_m[2]
+
+    @property
+    def origin_height_m(self) -> float:
+        """Height of the body-frame origin above the lowest point when resting, metres:
+        ``height_m / 2`` for graspables (origin at the centre), 0 for containers."""
+        return self.height_m / 2 if self.is_graspable else 0.0
+
+    @property
+    def interior_radius_m(self) -> float | None:
+        """Interior radius at the rim of a round container, metres; None otherwise."""
+        if self.interior_half_extents_m is None or not self.interior_round:
+            return None
+        return self.interior_half_extents_m[0]
+
+    # ---- frame conversions (upright object, world z up)
+
+    def base_z(self, origin_z: float) -> float:
+        """World height of the lowest point given the world height of the origin."""
+        return origin_z - self.origin_height_m
+
+    def top_z(self, origin_z: float) -> float:
+        """World height of the top given the world height of the origin."""
+        return self.base_z(origin_z) + self.height_m
+
+    def floor_z(self, origin_z: float) -> float | None:
+        """World height of the support surface (floor top / cube top), or None."""
+        if self.floor_top_m is None:
+            return None
+        return self.base_z(origin_z) + self.floor_top_m
+
+    def contains_xy(self, local_xy, margin_m: float = 0.0) -> bool:
+        """Whether a point (x, y) in the object's local frame lies over the interior.
+
+        ``margin_m`` > 0 shrinks the interior (a stricter test); < 0 grows it. Objects
+        without an interior contain nothing.
+        """
+        if self.interior_half_extents_m is None:
+            return False
+        x, y = float(local_xy[0]), float(local_xy[1])
+        hx, hy = self.interior_half_extents_m
+        if self.interior_round:
+            return math.hypot(x, y) <= hx - margin_m
+        return abs(x) <= hx - margin_m and abs(y) <= hy - margin_m
+
+    def matches(self, word: str) -> bool:
+        """Whether a noun (``"plate"``, ``"dish"``, ``"yellow_plate"``) names this object."""
+        w = word.strip().lower().replace(" ", "_")
+        return w in (self.name, self.category) or w in (
+            a.lower().replace(" ", "_") for a in self.aliases)
+
+    def world_aabb(self, world_T_body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tight world bounds (lo, hi) of the body at pose ``world_T_body`` (4x4), metres.
+
+        Computed from the generated geometry, so ``lo[2]`` is the true lowest point at
+        any orientation; pybullet's ``getAABB`` boxes the rotated local bounds and, for
+        a tilted banana, reads ~1 cm low.
+        """
+        return self.body_geometry().collision_aabb(world_T_body)
+
+    def body_geometry(self) -> BodyGeometry:
+        """Collision and visual geometry in the body frame (origin per the convention)."""
+        return _body_geometry(self)
+
+
+@functools.lru_cache(maxsize=256)
+def _body_geometry(spec: ObjectSpec) -> BodyGeometry:
+    geom = build_geometry(spec.shape, spec.extents_m, spec.geometry)
+    if spec.shape in CONTAINER_SHAPES:
+        # Built with the base at z = 0; containers keep it there.
+        return geom
+    if not spec.is_graspable:  # a pure container that is a box: origin at the base
+        return geom.translated((0.0, 0.0, spec.height_m / 2))
+    return geom
+
+
+# --------------------------------------------------------------------------- the schema
+
+
+class _Material(BaseModel):
+    """Friction defaults of a material (an entry may override any of them)."""
+
+    model_config = ConfigDict(extra="forbid")
+    lateral_friction: float = Field(gt=0, le=3)
+    rolling_friction: float = Field(ge=0, le=0.05)
+    spinning_friction: float = Field(ge=0, le=0.05)
+    restitution: float = Field(default=0.0, ge=0, le=1)
+
+
+class _Geometry(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    squareness: float = Field(default=2.0, ge=1.5, le=12)
+    tip_ratio: float = Field(default=1.0, gt=0, le=1)
+    star_points: int = Field(default=0, ge=0, le=12)
+    star_depth: float = Field(default=0.0, ge=0, lt=0.6)
+    bend_m: float = Field(default=0.0, ge=0, le=0.1)
+    floor_thickness_m: float = Field(default=0.006, gt=0, le=0.03)
+    wall_thickness_m: float = Field(default=0.005, gt=0, le=0.03)
+    floor_radius_m: float | None = Field(default=None, gt=0)
+    segments: int = Field(default=24, ge=8, le=64)
+
+
+class _Entry(BaseModel):
+    """One object entry after template and material defaults are merged in."""
+
+    model_config = ConfigDict(extra="forbid")
+    category: str = Field(min_length=1)
+    colour: str = Field(min_length=1)
+    rgba: tuple[float, float, float, float]
+    shape: Shape
+    material: str
+    role: Role
+    extents_m: tuple[float, float, float]
+    mass_kg: float = Field(gt=0, le=5)
+    lateral_friction: float = Field(gt=0, le=3)
+    rolling_friction: float = Field(ge=0, le=0.05)
+    spinning_friction: float = Field(ge=0, le=0.05)
+    restitution: float = Field(default=0.0, ge=0, le=1)
+    linear_damping: float = Field(default=0.04, ge=0, le=1)
+    angular_damping: float = Field(default=0.04, ge=0, le=1)
+    grasp_width_m: float | None = Field(default=None, gt=0)
+    aliases: tuple[str, ...] = ()
+    geometry: _Geometry = Field(default_factory=_Geometry)
+    notes: str = ""
+
+    @model_validator(mode="after")
+    def _consistent(self) -> _Entry:
+        # Messages start with the field's name: the loader reports it as the field.
+        if any(not 0 <= c <= 1 for c in self.rgba):
+            raise ValueError(f"rgba: components must be in [0, 1], got {list(self.rgba)}")
+        x, y, z = self.extents_m
+        if min(self.extents_m) <= 0 or max(self.extents_m) > 1.0:
+            raise ValueError(f"extents_m: sizes must be in (0, 1] m, got {list(self.extents_m)}")
+        if self.geometry.star_points in (1, 2):
+            raise ValueError("geometry: star_points must be 0 (round) or at least 3")
+        given = self.geometry.model_fields_set
+        wrong = sorted(given - _GEOMETRY_KNOBS[self.shape])
+        if wrong:
+            allowed = ", ".join(sorted(_GEOMETRY_KNOBS[self.shape])) or "none"
+            raise ValueError(f"geometry: {', '.join(wrong)} does not apply to shape "
+                             f"{self.shape!r} (allowed: {allowed})")
+        if self.shape == "sphere" and (max(x, y, z) - min(x, y, z)) > 0.01 * max(x, y, z):
+            raise ValueError("extents_m: a sphere needs equal x, y, z "
+                             f"(got {list(self.extents_m)}); use shape 'ellipsoid'")
+        if self.shape in ("plate", "bowl") and abs(x - y) > 1e-6:
+            raise ValueError(f"extents_m: a round {self.shape} needs x == y (the diameter)")
+        if self.shape == "elongated" and x < max(y, z):
+            raise ValueError("extents_m: an elongated object lies along its local x, so x "
+                             f"must be its longest size (got {list(self.extents_m)})")
+        bend = self.geometry.bend_m
+        if bend > 0 and abs(y - (z + bend)) > 0.003:
+            raise ValueError(f"extents_m: a bent body's y ({y}) must be its thickness z "
+                             f"({z}) plus geometry.bend_m ({bend})")
+        graspable = self.role in ("manipulatable", "both")
+        if graspable:
+            if self.shape in CONTAINER_SHAPES:
+                raise ValueError(f"role: a {self.shape} is a container, not graspable")
+            narrow = z if bend > 0 else min(x, y)
+            width = self.grasp_width_m if self.grasp_width_m is not None else narrow
+            if width > narrow + 1e-9:
+                raise ValueError(f"grasp_width_m: {width} is wider than the object's "
+                                 f"narrowest horizontal size {narrow}")
+            if width > MAX_GRASP_WIDTH_M:
+                field = "grasp_width_m" if self.grasp_width_m is not None else "extents_m"
+                raise ValueError(
+                    f"{field}: grasp width {width:.3f} m exceeds {MAX_GRASP_WIDTH_M} m, the "
+                    "widest the 60 mm gripper can close on; use a smaller (toy) size")
+            self.grasp_width_m = width
+        else:
+            if self.grasp_width_m is not None:
+                raise ValueError("grasp_width_m: only graspable objects have one; "
+                                 f"role is {self.role!r}")
+            if self.shape not in CONTAINER_SHAPES + ("box",):
+                raise ValueError(f"role: a {self.shape} cannot be a container "
+                                 f"(use one of {', '.join(CONTAINER_SHAPES)} or box)")
+        return self
+
+
+class _Library(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    version: int = 1
+    materials: dict[str, dict[str, Any]]
+    templates: dict[str, dict[str, Any]] = Field(default_factory=dict)
+    objects: dict[str, dict[str, Any]]
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def _format_errors(where: str, err: ValidationError,
+                   model: type[BaseModel] | None = None) -> list[str]:
+    """One line per pydantic error: '<where>, field '<field>': <what> (got <input>)'."""
+    lines = []
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"])
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "extra_forbidden" and model is not None:
+            known = model.model_fields if len(e["loc"]) == 1 else (
+                _Geometry.model_fields if e["loc"][0] == "geometry" else {})
+            names = (["template"] if model is _Entry and len(e["loc"]) == 1 else []) + list(known)
+            msg = f"unknown field (known: {', '.join(names)})"
+        if not loc and ":" in msg:  # model-level check: the message names the field
+            loc, msg = (s.strip() for s in msg.split(":", 1))
+        got = ""
+        if e["type"] not in ("missing", "value_error") and not isinstance(e.get("input"), dict):
+            got = f" (got {e.get('input')!r})"
+        lines.append(f"{where}, field {loc!r}: {msg}{got}" if loc else f"{where}: {msg}{got}")
+    return lines
+
+
+def _merge(base: dict, over: dict) -> dict:
+    """Shallow merge with one level of nesting for 'geometry' (entry keys win)."""
+    out = dict(base)
+    for k, v in over.items():
+        if k == "geometry" and isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = {**out[k], **v}
+        else:
+            out[k] = v
+    return out
+
+
+def _spec_from_entry(name: str, entry: _Entry) -> ObjectSpec:
+    g = entry.geometry
+    params = ShapeParams(**g.model_dump())
+    spec = ObjectSpec(
+        name=name, category=entry.category, colour=entry.colour,
+        rgba=tuple(float(c) for c in entry.rgba), shape=entry.shape,
+        material=entry.material, role=entry.role,
+        extents_m=tuple(float(e) for e in entry.extents_m), mass_kg=entry.mass_kg,
+        lateral_friction=entry.lateral_friction, rolling_friction=entry.rolling_friction,
+        spinning_friction=entry.spinning_friction, restitution=entry.restitution,
+        linear_damping=entry.linear_damping, angular_damping=entry.angular_damping,
+        grasp_width_m=entry.grasp_width_m, aliases=tuple(entry.aliases),
+        geometry=params, notes=entry.notes.strip())
+    geom = _body_geometry(spec)  # may raise ValueError
+    derived: dict[str, Any] = {"footprint_radius_m": footprint_radius(geom)}
+    if spec.is_container:
+        derived.update(floor_top_m=geom.floor_top_m,
+                       interior_half_extents_m=geom.interior_half_xy_m,
+                       interior_round=geom.interior_round)
+    return ObjectSpec(**{**spec.__dict__, **derived})
+
+
+def footprint_radius(geom: BodyGeometry) -> float:
+    """Largest horizontal distance from the origin to any collision or visual point, m."""
+    r = float(np.max(np.hypot(geom.visual.vertices[:, 0], geom.visual.vertices[:, 1])))
+    for part in geom.collision:
+        if part.kind == "convex_mesh":
+            assert part.vertices is not None
+            pts = part.vertices + np.asarray(part.position)
+            r = max(r, float(np.max(np.hypot(pts[:, 0], pts[:, 1]))))
+        elif part.kind == "box":
+            assert part.half_extents is not None
+            R = Rotation.from_quat(part.quat_xyzw).as_matrix()
+            signs = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)])
+            pts = (signs * part.half_extents) @ R.T + part.position
+            r = max(r, float(np.max(np.hypot(pts[:, 0], pts[:, 1]))))
+        else:  # capsule / cylinder: the axis end points plus the radius bound it
+            assert part.radius is not None and part.length is not None
+            axis = Rotation.from_quat(part.quat_xyzw).as_matrix()[:, 2]
+            for sgn in (-1.0, 1.0):
+                end = np.asarray(part.position) + sgn * axis * part.length / 2
+                r = max(r, float(math.hypot(end[0], end[1])) + part.radius)
+    return r
+
+
+def parse_object_library(data: Any, source: str = "<data>") -> dict[str, ObjectSpec]:
+    """Validate an already-parsed YAML document; see :func:`load_object_library`."""
+    if not isinstance(data, dict):
+        raise SceneError(f"object library {source}: expected a mapping with 'materials' and "
+                         f"'objects', got {type(data).__name__}")
+    try:
+        lib = _Library.model_validate(data)
+    except ValidationError as e:
+        lines = _format_errors(f"object library {source}", e, _Library)
+        raise SceneError("\n".join(lines)) from None
+    materials: dict[str, _Material] = {}
+    broken_materials: set[str] = set()  # already reported; entries using them are skipped
+    problems: list[str] = []
+    for mname, mdata in lib.materials.items():
+        try:
+            materials[mname] = _Material.model_validate(mdata)
+        except ValidationError as e:
+            broken_materials.add(mname)
+            problems += _format_errors(f"object library {source}: material {mname!r}", e,
+                                       _Material)
+    specs: dict[str, ObjectSpec] = {}
+    for name, raw in lib.objects.items():
+        where = f"object library {source}: entry {name!r}"
+        if not _NAME_RE.match(str(name)):
+            problems.append(f"{where}: the name must be lower_snake_case (a-z, 0-9, _)")
+            continue
+        if not isinstance(raw, dict):
+            problems.append(f"{where}: expected a mapping of fields, got {raw!r}")
+            continue
+        fields = dict(raw)
+        tname = fields.pop("template", None)
+        if tname is not None:
+            if tname not in lib.templates:
+                problems.append(f"{where}, field 'template': unknown template {tname!r} "
+                                f"(known: {', '.join(sorted(lib.templates)) or 'none'})")
+                continue
+            fields = _merge(lib.templates[tname], fields)
+        mat = fields.get("material")
+        if mat is None:
+            problems.append(f"{where}, field 'material': Field required")
+            continue
+        if mat in broken_materials:
+            continue
+        if mat not in materials:
+            problems.append(f"{where}, field 'material': unknown material {mat!r} "
+                            f"(known: {', '.join(sorted(materials))})")
+            continue
+        fields = {**materials[mat].model_dump(), **fields}
+        try:
+            entry = _Entry.model_validate(fields)
+            specs[name] = _spec_from_entry(name, entry)
+        except ValidationError as e:
+            problems += _format_errors(where, e, _Entry)
+        except ValueError as e:  # the shape generator refused the geometry
+            problems.append(f"{where}, field 'geometry': {e}")
+    if problems:
+        raise SceneError("\n".join(problems))
+    if not specs:
+        raise SceneError(f"object library {source}: 'objects' is empty")
+    return specs
+
+
+@functools.lru_cache(maxsize=1)
+def _default_library() -> dict[str, ObjectSpec]:
+    return _load(DEFAULT_LIBRARY_PATH)
+
+
+def _load(path: Path) -> dict[str, ObjectSpec]:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise SceneError(f"object library {path}: cannot read it ({e.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise SceneError(f"object library {path}: not valid YAML: {e}") from None
+    return parse_object_library(data, str(path))
+
+
+def load_object_library(path: Path | None = None) -> dict[str, ObjectSpec]:
+    """The object table as ``{name: ObjectSpec}``.
+
+    ``path=None`` reads the packaged ``sim/data/objects.yaml`` once and caches it.
+    Raises :class:`~unimanip.errors.SceneError` naming the entry and field when the
+    file is malformed (missing field, bad value, unknown shape or material, a graspable
+    object too wide for the gripper, ...); every problem is listed, one per line.
+    """
+    if path is None or Path(path).resolve() == DEFAULT_LIBRARY_PATH:
+        return dict(_default_library())
+    return _load(Path(path))
+
+
+def get_object(name: str, library: dict[str, ObjectSpec] | None = None) -> ObjectSpec:
+    """The spec called ``name``; SceneError listing the known names if there is none."""
+    lib = load_object_library() if library is None else library
+    try:
+        return lib[name]
+    except KeyError:
+        raise SceneError(f"unknown object {name!r}; known objects: "
+                         f"{', '.join(sorted(lib))}") from None
+
+
+def object_top_z(spec: ObjectSpec, world_T_body: np.ndarray) -> float:
+    """World height of the highest point of ``spec`` posed at ``world_T_body`` (4x4), m.
+
+    Exact at any orientation (from the generated geometry). For an upright body this
+    equals ``spec.top_z(world_T_body[2, 3])``.
+    """
+    return float(spec.world_aabb(world_T_body)[1][2])
+
+
+# --------------------------------------------------------------------------- spawning
+
+
+def _inertia_diagonal(spec: ObjectSpec) -> tuple[float, float, float]:
+    """Principal moments about the origin axes, kg m^2.
+
+    Solid ellipsoid for round things, solid box otherwise (containers too: their mass
+    is mostly in the floor and rim, so a box of the same size is the right order and
+    keeps them from spinning up when something lands on the rim). Bullet's own guess
+    for convex hulls and compounds is the bounding-box one for every shape.
+    """
+    x, y, z = spec.extents_m
+    m = spec.mass_kg
+    k = 1 / 20 if spec.shape in ("sphere", "ellipsoid", "elongated") else 1 / 12
+    return (k * m * (y * y + z * z), k * m * (x * x + z * z), k * m * (x * x + y * y))
+
+
+def _inset_convex(vertices: np.ndarray, margin_m: float) -> np.ndarray:
+    """Corners of a convex polytope with every face moved inwards by ``margin_m``."""
+    hull = ConvexHull(vertices)
+    halfspaces = hull.equations.copy()  # rows (n, d) with n . x + d <= 0 inside
+    halfspaces[:, -1] += margin_m
+    inside = vertices.mean(axis=0)
+    return HalfspaceIntersection(halfspaces, inside).intersections
+
+
+def _obj_text(pieces: list[np.ndarray]) -> str:
+    """A Wavefront OBJ with one object (its convex hull's triangles) per piece."""
+    lines, base = ["# unimanip convex pieces: one object per convex hull"], 1
+    for i, verts in enumerate(pieces):
+        hull = ConvexHull(verts)
+        lines.append(f"o piece{i}")
+        lines += [f"v {x:.7f} {y:.7f} {z:.7f}" for x, y, z in verts]
+        lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in hull.simplices]
+        base += len(verts)
+    return "\n".join(lines) + "\n"
+
+
+def _pieces_file(text: str) -> Path:
+    """Write (once) an OBJ text to a per-user cache folder, named by its content.
+
+    Content-addressed names keep concurrent processes and pybullet's own file cache
+    from ever seeing a stale or half-written file.
+    """
+    user = os.getuid() if hasattr(os, "getuid") else "user"
+    folder = Path(tempfile.gettempdir()) / f"unimanip-shapes-{user}"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{hashlib.sha1(text.encode()).hexdigest()[:20]}.obj"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    return path
+
+
+@functools.lru_cache(maxsize=256)
+def _collision_input(spec: ObjectSpec) -> tuple[str, Any]:
+    """What pybullet needs to build the spec's collision shape, computed once per spec.
+
+    ``("vertices", list)`` for one convex hull, ``("obj", text)`` for many convex
+    pieces, ``("array", kwargs)`` for up to 16 primitives. Bullet inflates convex hulls
+    by its collision margin, so hull vertices are inset by that much first: the contact
+    surface is then the generated (visual) surface, and a spawned body neither floats
+    nor drops by a millimetre. Boxes, cylinders and capsules keep their exact size in
+    Bullet and need no correction.
+    """
+    import pybullet as p
+
+    parts = spec.body_geometry().collision
+    kinds = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "capsule": p.GEOM_CAPSULE}
+    if all(pt.kind == "convex_mesh" for pt in parts):
+        inset = []
+        for pt in parts:
+            assert pt.vertices is not None
+            v = np.asarray(pt.vertices, dtype=float)
+            if pt.normals is not None:  # smooth loft: move along the vertex normals
+                v = v - _HULL_MARGIN_M * np.asarray(pt.normals)
+            else:  # faceted piece: move every face plane
+                v = _inset_convex(v, _HULL_MARGIN_M)
+            R = Rotation.from_quat(pt.quat_xyzw).as_matrix()
+            inset.append(v @ R.T + np.asarray(pt.position))
+        if len(inset) == 1:
+            return "vertices", inset[0].tolist()
+        # Shape arrays take no vertex lists (and at most 16 children); an OBJ with one
+        # object per piece becomes a compound of convex hulls, any number of them.
+        return "obj", _obj_text(inset)
+    if all(pt.kind in kinds for pt in parts) and len(parts) <= _MAX_ARRAY_SHAPES:
+        return "array", dict(
+            shapeTypes=[kinds[pt.kind] for pt in parts],
+            halfExtents=[list(pt.half_extents or (0.0, 0.0, 0.0)) for pt in parts],
+            radii=[pt.radius or 0.0 for pt in parts],
+            lengths=[pt.length or 0.0 for pt in parts],
+            collisionFramePositions=[list(pt.position) for pt in parts],
+            collisionFrameOrientations=[list(pt.quat_xyzw) for pt in parts])
+    raise SceneError(f"object {spec.name!r}: a compound collision shape is either all "
+                     f"convex pieces or at most {_MAX_ARRAY_SHAPES} boxes/cylinders/"
+                     f"capsules; got {[pt.kind for pt in parts]}")
+
+
+def _collision_shape(client: int, spec: ObjectSpec) -> int:
+    """A new pybullet collision shape for ``spec`` in ``client``."""
+    import pybullet as p
+
+    kind, data = _collision_input(spec)
+    if kind == "vertices":
+        return p.createCollisionShape(p.GEOM_MESH, vertices=data, physicsClientId=client)
+    if kind == "obj":
+        return p.createCollisionShape(p.GEOM_MESH, fileName=str(_pieces_file(data)),
+                                      physicsClientId=client)
+    return p.createCollisionShapeArray(**data, physicsClientId=client)
+
+
+def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: float = 0.0,
+                 z_base: float = 0.0) -> int:
+    """Create ``spec`` as a pybullet body resting on a surface at height ``z_base``.
+
+    The body's lowest point is placed at ``z_base`` (world metres), its local x axis at
+    ``yaw`` radians about world z, its origin over world ``xy``. The origin is the
+    object's geometric centre for graspables and the base (bottom centre of the floor)
+    for containers, so the origin height is ``z_base + spec.origin_height_m``. Sets
+    mass, inertia, friction, restitution, damping and colour; returns the body id.
+
+    The centre of mass is the origin (pybullet then reports the origin as the base
+    pose): the centre for graspables, the floor for containers -- lower than a real
+    container's, which only makes it steadier when something lands on the rim.
+    Tapered fruit are generated in their stable resting tilt, so nothing rolls or
+    drops when the simulation starts.
+    """
+    import pybullet as p
+
+    geom = spec.body_geometry()
+    col = _collision_shape(client, spec)
+    mesh = geom.visual
+    vis = p.createVisualShape(
+        p.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.indices.ravel().tolist(),
+        normals=mesh.normals.tolist(), rgbaColor=list(spec.rgba),
+        specularColor=[0.1, 0.1, 0.1], physicsClientId=client)
+    if col < 0 or vis < 0:
+        raise SceneError(f"pybullet refused the shapes of object {spec.name!r}")
+    origin = (float(xy[0]), float(xy[1]), float(z_base) + spec.origin_height_m)
+    body = p.createMultiBody(
+        baseMass=spec.mass_kg, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+        basePosition=origin, baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
+        physicsClientId=client)
+    p.changeDynamics(
+        body, -1, lateralFriction=spec.lateral_friction,
+        rollingFriction=spec.rolling_friction, spinningFriction=spec.spinning_friction,
+        restitution=spec.restitution, linearDamping=spec.linear_damping,
+        angularDamping=spec.angular_damping, localInertiaDiagonal=_inertia_diagonal(spec),
+        physicsClientId=client)
+    log.debug("spawned %s as body %d at %s yaw %.3f", spec.name, body, origin, yaw)
+    return body

@@ -1,0 +1,562 @@
+"""Pure geometry for the object library: convex lofts, boxes and concave containers.
+
+Nothing here imports pybullet: every generator returns a :class:`BodyGeometry` -- a
+list of collision primitives (boxes, cylinders, capsules, convex meshes) plus one
+triangle mesh for the visual -- in the body frame, in metres. ``sim.objects`` turns
+that into pybullet shapes, and tests can check the numbers without a simulator.
+
+Frames: x is an object's long axis when it rests on a table (elongated things lie along
+x), z is up. Generators build
+
+* graspable shapes (lofts, boxes, the banana) with the centre of their axis-aligned
+  bounding box at the origin, so the resting bottom is at ``z = -height / 2``;
+* containers (plate, bowl, basket) with their base (the bottom of the floor) at
+  ``z = 0`` and the centre of the floor at ``x = y = 0``.
+
+:meth:`BodyGeometry.translated` moves a geometry when a caller wants the other
+convention (a cube that is also a support keeps the graspable one).
+
+Why these constructions:
+
+* pybullet builds a convex hull from a vertex list (``GEOM_MESH`` + ``vertices``), so
+  round fruit are lofted vertex rings whose hull is the collision shape and whose
+  triangulation is the visual -- the two always agree.
+* Anything non-convex is a compound. The banana is a chain of capsules (primitives,
+  which ``createCollisionShapeArray`` takes -- but at most 16 of them, and no vertex
+  lists). Containers are many convex pieces (a floor plus a ring of wall segments),
+  which ``sim.objects`` hands to pybullet as one Wavefront OBJ file with one object
+  per piece: pybullet makes each object its own convex hull. Their visual is one
+  non-convex mesh whose faces coincide with the pieces' faces, so what the camera sees
+  is what the physics touches.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+PartKind = Literal["box", "cylinder", "capsule", "convex_mesh"]
+
+
+# --------------------------------------------------------------------------- values
+
+
+@dataclass(frozen=True)
+class ShapeParams:
+    """Shape-specific knobs. Which ones apply depends on the shape class.
+
+    Lofted graspables (sphere, ellipsoid, elongated):
+      ``squareness`` -- superellipse exponent of the profile along x: 2 gives an
+      ellipsoid, 4+ a cylinder with rounded ends (cucumber).
+      ``tip_ratio`` -- radius of the -x end relative to the +x end, in (0, 1]:
+      1 is symmetric, 0.2 is a carrot's point.
+      ``star_points`` / ``star_depth`` -- a cross-section with that many ridges
+      (carambola 5, bell-pepper lobes 4) whose valleys are ``star_depth`` (fraction of
+      the radius) deep. The collision hull fills the valleys; only the visual shows them.
+      ``bend_m`` -- elongated only: sagitta of a centreline bent in the horizontal
+      plane (banana), metres. A bent body's y extent is its thickness plus the bend.
+    Containers (plate, bowl, basket):
+      ``floor_thickness_m``, ``wall_thickness_m`` -- metres.
+      ``floor_radius_m`` -- plate/bowl: radius of the flat interior floor, metres.
+      ``segments`` -- plate/bowl: number of wall slabs around the rim.
+    """
+
+    squareness: float = 2.0
+    tip_ratio: float = 1.0
+    star_points: int = 0
+    star_depth: float = 0.0
+    bend_m: float = 0.0
+    floor_thickness_m: float = 0.006
+    wall_thickness_m: float = 0.005
+    floor_radius_m: float | None = None
+    segments: int = 24
+
+
+@dataclass(frozen=True, eq=False)
+class CollisionPart:
+    """One collision primitive placed in the body frame.
+
+    ``box``: ``half_extents``. ``cylinder``: ``radius`` and ``length`` (full length
+    along the part's local z). ``capsule``: ``radius`` and ``length`` (distance between
+    the two cap centres, along local z). ``convex_mesh``: ``vertices`` (N x 3, part
+    frame); pybullet uses their convex hull.
+    """
+
+    kind: PartKind
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    half_extents: tuple[float, float, float] | None = None
+    radius: float | None = None
+    length: float | None = None
+    vertices: np.ndarray | None = None
+    normals: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for arr in (self.vertices, self.normals):
+            if arr is not None:
+                arr.setflags(write=False)
+
+    def _rotation(self) -> np.ndarray:
+        return Rotation.from_quat(self.quat_xyzw).as_matrix()
+
+    def aabb(self, T: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Exact axis-aligned bounds (lo, hi) of the part, metres.
+
+        In the body frame, or in the frame ``T`` maps the body frame into (a 4x4 pose,
+        e.g. the body's world pose) -- tight at any orientation, unlike the bounds of a
+        rotated bounding box.
+        """
+        R = self._rotation()
+        p = np.asarray(self.position, dtype=float)
+        if T is not None:
+            T = np.asarray(T, dtype=float)
+            R, p = T[:3, :3] @ R, T[:3, :3] @ p + T[:3, 3]
+        if self.kind == "box":
+            assert self.half_extents is not None
+            half = np.abs(R) @ np.asarray(self.half_extents, dtype=float)
+            return p - half, p + half
+        if self.kind in ("cylinder", "capsule"):
+            assert self.radius is not None and self.length is not None
+            axis = R[:, 2]
+            if self.kind == "capsule":
+                half = np.abs(axis) * self.length / 2 + self.radius
+            else:  # a disc of radius r perpendicular to the axis, swept along it
+                half = np.abs(axis) * self.length / 2 + self.radius * np.sqrt(
+                    np.clip(1.0 - axis**2, 0.0, 1.0))
+            return p - half, p + half
+        assert self.vertices is not None
+        v = self.vertices @ R.T + p
+        return v.min(axis=0), v.max(axis=0)
+
+    def translated(self, offset) -> CollisionPart:
+        return replace(self, position=tuple(np.asarray(self.position) + np.asarray(offset)))
+
+
+@dataclass(frozen=True, eq=False)
+class TriangleMesh:
+    """A triangle mesh: vertices (N x 3, metres), indices (M x 3), unit normals (N x 3)."""
+
+    vertices: np.ndarray
+    indices: np.ndarray
+    normals: np.ndarray
+
+    def __post_init__(self) -> None:
+        # Geometry is cached and shared between bodies: make it immutable.
+        for arr in (self.vertices, self.indices, self.normals):
+            arr.setflags(write=False)
+
+    def translated(self, offset) -> TriangleMesh:
+        return TriangleMesh(self.vertices + np.asarray(offset, dtype=float),
+                            self.indices, self.normals)
+
+    @staticmethod
+    def merge(meshes: list[TriangleMesh]) -> TriangleMesh:
+        verts, idx, nrm, base = [], [], [], 0
+        for m in meshes:
+            verts.append(m.vertices)
+            nrm.append(m.normals)
+            idx.append(m.indices + base)
+            base += len(m.vertices)
+        return TriangleMesh(np.vstack(verts), np.vstack(idx), np.vstack(nrm))
+
+
+@dataclass(frozen=True, eq=False)
+class BodyGeometry:
+    """Everything needed to build one rigid body, in its body frame (metres).
+
+    ``floor_top_m`` is the height of the support surface (a container's floor top, a
+    box's top face) above the body's lowest point; ``interior_half_xy_m`` is the
+    half-size of the interior footprint (for round containers both equal the interior
+    radius at the rim, where ``interior_round`` is True); both are None for shapes
+    nothing is put into or onto.
+    """
+
+    collision: tuple[CollisionPart, ...]
+    visual: TriangleMesh
+    floor_top_m: float | None = None
+    interior_half_xy_m: tuple[float, float] | None = None
+    interior_round: bool = False
+    notes: dict = field(default_factory=dict)
+
+    def collision_aabb(self, T: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Tight bounds (lo, hi) of the collision geometry, in the body frame or, given
+        a 4x4 pose ``T`` of the body, in the frame ``T`` maps into; metres."""
+        los, his = zip(*(p.aabb(T) for p in self.collision))
+        return np.min(los, axis=0), np.max(his, axis=0)
+
+    def visual_aabb(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.visual.vertices.min(axis=0), self.visual.vertices.max(axis=0)
+
+    def translated(self, offset) -> BodyGeometry:
+        return replace(self, collision=tuple(p.translated(offset) for p in self.collision),
+                       visual=self.visual.translated(offset))
+
+
+# --------------------------------------------------------------------------- meshes
+
+
+def _vertex_normals(vertices: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """Area-weighted average of the face normals around each vertex (smooth shading)."""
+    a, b, c = (vertices[indices[:, k]] for k in range(3))
+    face_n = np.cross(b - a, c - a)  # length = 2 x area, so the sum is area-weighted
+    n = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(n, indices[:, k], face_n)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(length > 0, length, 1.0)
+
+
+def _orient_outward(vertices: np.ndarray, indices: np.ndarray,
+                    normals: np.ndarray) -> np.ndarray:
+    """Swap triangle windings so each triangle's right-hand normal agrees with ``normals``."""
+    a, b, c = (vertices[indices[:, k]] for k in range(3))
+    face_n = np.cross(b - a, c - a)
+    ref = normals[indices].sum(axis=1)
+    flip = np.einsum("ij,ij->i", face_n, ref) < 0
+    out = indices.copy()
+    out[flip] = out[flip][:, [0, 2, 1]]
+    return out
+
+
+def box_mesh(half_extents, centre=(0.0, 0.0, 0.0), rotation: np.ndarray | None = None
+             ) -> TriangleMesh:
+    """A flat-shaded box: 6 faces x 4 vertices so the edges stay crisp."""
+    hx, hy, hz = half_extents
+    R = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+    verts, nrms, idx = [], [], []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            n = np.zeros(3)
+            n[axis] = sign
+            u, v = [k for k in range(3) if k != axis]
+            quad = []
+            for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis] = sign
+                p[u], p[v] = su, sv
+                quad.append(p * (hx, hy, hz))
+            base = len(verts)
+            verts.extend(quad)
+            nrms.extend([n] * 4)
+            idx.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]])
+    V = np.asarray(verts) @ R.T + np.asarray(centre, dtype=float)
+    N = np.asarray(nrms) @ R.T
+    I = np.asarray(idx, dtype=np.int64)
+    return TriangleMesh(V, _orient_outward(V, I, N), N)
+
+
+def _grid_mesh(rings: np.ndarray, tip_lo: np.ndarray, tip_hi: np.ndarray) -> TriangleMesh:
+    """Triangulate closed rings (K x M x 3) capped by a tip point at each end."""
+    K, M, _ = rings.shape
+    V = np.vstack([tip_lo[None], rings.reshape(-1, 3), tip_hi[None]])
+    ring = lambda k, j: 1 + k * M + (j % M)  # noqa: E731 - index helper
+    tris = []
+    for j in range(M):
+        tris.append([0, ring(0, j + 1), ring(0, j)])
+        tris.append([len(V) - 1, ring(K - 1, j), ring(K - 1, j + 1)])
+        for k in range(K - 1):
+            a, b, c, d = ring(k, j), ring(k, j + 1), ring(k + 1, j + 1), ring(k + 1, j)
+            tris.append([a, b, c])
+            tris.append([a, c, d])
+    I = np.asarray(tris, dtype=np.int64)
+    # A closed mesh whose triangles wind counter-clockwise seen from outside has a
+    # positive signed volume; flip them all otherwise (the loop above fixes only the
+    # winding relative to each other, not which side is out).
+    a, b, c = (V[I[:, k]] for k in range(3))
+    if np.einsum("ij,ij->i", a, np.cross(b, c)).sum() < 0:
+        I = I[:, [0, 2, 1]]
+    N = _vertex_normals(V, I)
+    return TriangleMesh(V, I, N)
+
+
+def _profile(u: np.ndarray, squareness: float, tip_ratio: float) -> np.ndarray:
+    """Cross-section radius along the loft axis, u in [-1, 1] (thin end at u = -1)."""
+    blunt = np.clip(1.0 - np.abs(u) ** squareness, 0.0, 1.0) ** (1.0 / squareness)
+    return blunt * (tip_ratio + (1.0 - tip_ratio) * (1.0 + u) / 2.0)
+
+
+def _cross_section(params: ShapeParams) -> tuple[np.ndarray, np.ndarray]:
+    """Angles (radians, in the y-z plane) and radius factors of one loft ring.
+
+    Without ridges the ring is offset by half a step so the bottom (-z) is an edge
+    between two vertices: the hull then has a flat facet there and rests on it rather
+    than balancing on a vertex. With ridges, the phase puts a valley at the bottom (the
+    fruit rests on two ridges, as a real star fruit or pepper does).
+    """
+    k = params.star_points
+    if k <= 0:
+        m = 16
+        phi = -math.pi / 2 + 2 * math.pi * (np.arange(m) + 0.5) / m
+        return phi, np.ones(m)
+    m = 6 * k  # six samples per lobe: ridge, flanks, valley
+    phase = -math.pi / 2 - math.pi / k
+    phi = phase + 2 * math.pi * np.arange(m) / m
+    factor = 1.0 - params.star_depth * (1.0 - np.cos(k * (phi - phase))) / 2.0
+    return phi, factor
+
+
+def _fit_to_extents(mesh: TriangleMesh, extents) -> TriangleMesh:
+    """Scale each axis so the mesh's bounding box is exactly ``extents`` and centred."""
+    lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    scale = np.asarray(extents, dtype=float) / (hi - lo)
+    V = (mesh.vertices - (lo + hi) / 2) * scale
+    return TriangleMesh(V, mesh.indices, _vertex_normals(V, mesh.indices))
+
+
+def loft_mesh(extents, params: ShapeParams, rings: int = 12) -> TriangleMesh:
+    """A closed convex-ish loft along x fitted to ``extents`` (x, y, z), centred at 0.
+
+    Sphere, ellipsoid, tapered fruit (strawberry, carrot), ridged fruit (carambola,
+    pepper) all come out of this one construction. An even ring count keeps u = 0 off
+    the grid so a symmetric loft has a flat facet at the bottom as well as around.
+    """
+    u = -1.0 + (np.arange(rings) + 0.5) * 2.0 / rings
+    r = _profile(u, params.squareness, params.tip_ratio)
+    phi, factor = _cross_section(params)
+    ring_pts = np.empty((rings, len(phi), 3))
+    ring_pts[:, :, 0] = u[:, None]
+    ring_pts[:, :, 1] = r[:, None] * factor[None, :] * np.cos(phi)[None, :]
+    ring_pts[:, :, 2] = r[:, None] * factor[None, :] * np.sin(phi)[None, :]
+    # Generate at the target proportions (not in unit size) so the resting tilt found
+    # below is the real one; the final fit then only corrects by a few percent.
+    half = np.asarray(extents, dtype=float) / 2
+    ring_pts *= half
+    mesh = _grid_mesh(ring_pts, np.array([-half[0], 0.0, 0.0]), np.array([half[0], 0.0, 0.0]))
+    return _rest_on_table(mesh, extents)
+
+
+def _rest_on_table(mesh: TriangleMesh, extents, iterations: int = 6) -> TriangleMesh:
+    """Tilt a loft about y into its stable resting pose, then fit it to ``extents``.
+
+    A tapered body (strawberry, carrot, eggplant) lying on its side does not rest with
+    its axis level: it tips towards the thin end until the hull touches along a line.
+    Spawning it in that pose means it settles without dropping or rolling. With the
+    centre of mass at the origin (the bounding-box centre, see the module docstring),
+    the stable tilt is the one that keeps the centre highest above the lowest point;
+    fitting re-centres the box, so alternate the two until the tilt is ~0.
+    """
+    mesh = _fit_to_extents(mesh, extents)
+    betas = np.linspace(-0.6, 0.6, 1201)
+    for _ in range(iterations):
+        V = mesh.vertices
+        # Height of the origin above the lowest point, for each tilt about y.
+        c, s = np.cos(betas)[:, None], np.sin(betas)[:, None]
+        z = -s * V[None, :, 0] + c * V[None, :, 2]
+        depth = -z.min(axis=1)
+        beta = float(betas[np.argmin(depth)])
+        if abs(beta) < 1e-4:
+            break
+        R = Rotation.from_euler("y", beta).as_matrix()
+        mesh = _fit_to_extents(TriangleMesh(V @ R.T, mesh.indices, mesh.normals), extents)
+    return mesh
+
+
+# --------------------------------------------------------------------------- bodies
+
+
+def _lofted(extents, params: ShapeParams) -> BodyGeometry:
+    mesh = loft_mesh(extents, params)
+    part = CollisionPart("convex_mesh", vertices=mesh.vertices, normals=mesh.normals)
+    return BodyGeometry((part,), mesh)
+
+
+def _box(extents) -> BodyGeometry:
+    half = tuple(float(e) / 2 for e in extents)
+    return BodyGeometry((CollisionPart("box", half_extents=half),), box_mesh(half),
+                        floor_top_m=float(extents[2]),
+                        interior_half_xy_m=(half[0], half[1]))
+
+
+def _bent(extents, params: ShapeParams, n_capsules: int = 4) -> BodyGeometry:
+    """A banana: a parabolic centreline in the x-y plane, thickness ``extents[2]``.
+
+    Collision is a chain of ``n_capsules`` capsules along chords of the centreline
+    (a compound; the hull of the whole curve would fill the inside of the bend). The
+    visual is a smooth tapered tube on the same centreline, so the two differ by the
+    chord sag (about bend / 16 for four capsules, ~1.5 mm).
+    """
+    length, _, thick = (float(e) for e in extents)
+    r = thick / 2
+    # Cap centres span +-(L/2 - r) so the capsule chain is exactly L long.
+    half_span = length / 2 - r
+    u_pts = np.linspace(-1.0, 1.0, n_capsules + 1)
+    # Sagitta of the polyline is max over points; scale so it equals bend_m.
+    sag = params.bend_m / max(1.0 - u_pts**2)
+    pts = np.stack([u_pts * half_span, sag * (1.0 - u_pts**2), np.zeros_like(u_pts)], axis=1)
+    parts = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = b - a
+        seg = float(np.linalg.norm(d))
+        # Rotate local z onto the segment direction (it lies in the x-y plane).
+        rot = Rotation.align_vectors([d / seg], [[0.0, 0.0, 1.0]])[0]
+        parts.append(CollisionPart("capsule", position=tuple((a + b) / 2),
+                                   quat_xyzw=tuple(rot.as_quat()), radius=r, length=seg))
+    # Visual: rings along the same parabola; radius tapers only near the tips so the
+    # tube stays inside the capsules (whose radius is constant).
+    K, phi = 24, _cross_section(ShapeParams())[0]
+    u = -1.0 + (np.arange(K) + 0.5) * 2.0 / K
+    x = u * length / 2
+    uc = np.clip(x / half_span, -1.0, 1.0)
+    yc = sag * (1.0 - uc**2)
+    rad = r * _profile(u, max(params.squareness, 2.0), params.tip_ratio)
+    # The tangent of the centreline tilts the ring plane; ignoring it is a < 3 % error.
+    ring = np.empty((K, len(phi), 3))
+    ring[:, :, 0] = x[:, None]
+    ring[:, :, 1] = yc[:, None] + rad[:, None] * np.cos(phi)[None, :]
+    ring[:, :, 2] = rad[:, None] * np.sin(phi)[None, :]
+    mesh = _grid_mesh(ring, np.array([-length / 2, 0.0, 0.0]), np.array([length / 2, 0.0, 0.0]))
+    geom = BodyGeometry(tuple(parts), mesh)
+    lo, hi = geom.collision_aabb()
+    return geom.translated(-(lo + hi) / 2)
+
+
+def _revolve(profile_rz: list[tuple[float, float]], n: int, phase: float) -> TriangleMesh:
+    """Revolve an open (r, z) polyline about z into an n-sided polygonal surface.
+
+    Vertices are duplicated per profile edge so the profile's corners stay crisp while
+    the normals stay smooth around the axis. The polyline must run so that the material
+    is on its left (outside bottom -> outer wall up -> rim -> inner wall down -> centre);
+    then (dz, -dr) is the outward normal of each edge.
+    """
+    az = phase + 2 * math.pi * np.arange(n) / n
+    cos_a, sin_a = np.cos(az), np.sin(az)
+    verts, nrms, tris = [], [], []
+    for (r0, z0), (r1, z1) in zip(profile_rz[:-1], profile_rz[1:]):
+        dr, dz = r1 - r0, z1 - z0
+        ln = math.hypot(dr, dz)
+        if ln == 0:
+            continue
+        nr, nz = dz / ln, -dr / ln
+        base = len(verts)
+        for r, z in ((r0, z0), (r1, z1)):
+            for c, s in zip(cos_a, sin_a):
+                verts.append((r * c, r * s, z))
+                nrms.append((nr * c, nr * s, nz))
+        for j in range(n):
+            a, b = base + j, base + (j + 1) % n
+            c, d = base + n + (j + 1) % n, base + n + j
+            if r0 > 0:
+                tris.append((a, b, c))
+            if r1 > 0:
+                tris.append((a, c, d))
+    V, N = np.asarray(verts), np.asarray(nrms)
+    I = np.asarray(tris, dtype=np.int64)
+    return TriangleMesh(V, _orient_outward(V, I, N), N)
+
+
+def _convex_piece(vertices) -> CollisionPart:
+    """A convex collision piece given by its corner points (body frame, metres)."""
+    return CollisionPart("convex_mesh", vertices=np.asarray(vertices, dtype=float))
+
+
+def _box_corners(centre, half) -> np.ndarray:
+    signs = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], dtype=float)
+    return signs * np.asarray(half, dtype=float) + np.asarray(centre, dtype=float)
+
+
+def _round_container(extents, params: ShapeParams, default_floor_ratio: float) -> BodyGeometry:
+    """A plate or bowl: a floor plus a ring of tilted wall segments, base at z = 0.
+
+    The wall's inner surface runs straight from the floor's edge (floor_radius, floor
+    top) up and out to the rim (height H); the wall stands on the floor, which is the
+    only part touching the table. Seen from above everything is a regular
+    N-gon whose corners lie on the outer radius R = extents / 2, so the body never
+    sticks out of its footprint. Each wall segment is one convex piece (a slice of the
+    N-gon frustum between two corner azimuths), the floor is an N-gon prism, and the
+    visual is the same N-gon profile revolved: physics and camera see one surface, and
+    neighbouring segments share their edges exactly -- no gaps to fall through.
+    """
+    D, _, H = (float(e) for e in extents)
+    n = int(params.segments)
+    t, t_f = float(params.wall_thickness_m), float(params.floor_thickness_m)
+    R_face = (D / 2) * math.cos(math.pi / n)  # apothem of the outer rim polygon
+    r_f = float(params.floor_radius_m) if params.floor_radius_m else default_floor_ratio * D / 2
+    if not 0 < r_f < R_face - t:
+        raise ValueError(f"floor_radius_m {r_f:.3f} must be between 0 and the rim's "
+                         f"inner radius {R_face - t:.3f}")
+    if not 0 < t_f < H - 0.002:
+        raise ValueError(f"floor_thickness_m {t_f:.3f} must be below the height {H:.3f}")
+    # Wall tilt from vertical: r_top_in depends on it through the wall thickness, so
+    # iterate; it converges in a handful of steps because cos varies slowly.
+    theta = 0.0
+    for _ in range(50):
+        r_top_in = R_face - t * math.cos(theta)
+        theta = math.atan2(r_top_in - r_f, H - t_f)
+    r_top_in = R_face - t * math.cos(theta)
+    nrm = np.array([math.cos(theta), -math.sin(theta)])  # out of the wall, in (r, z)
+    A, B = np.array([r_f, t_f]), np.array([r_top_in, H])   # inner surface, bottom / top
+    B_out = B + t * nrm
+    # The wall stands on the floor: its bottom is cut level with the floor top, so only
+    # the floor touches the table (a wall edge hovering a millimetre above it would
+    # add dozens of idle contact points and slow every step).
+    A_out = np.array([r_f + t / math.cos(theta), t_f])
+    floor_r = float(A_out[0])  # reaches under the whole wall
+    # (r, z) profile in apothem radii; corner radii are larger by 1 / cos(pi / n).
+    k = 1.0 / math.cos(math.pi / n)
+    corners = math.pi / n + 2 * math.pi * np.arange(n) / n
+    cos_c, sin_c = np.cos(corners), np.sin(corners)
+
+    def ring(r: float, z: float) -> np.ndarray:
+        return np.stack([r * k * cos_c, r * k * sin_c, np.full(n, z)], axis=1)
+
+    floor = np.vstack([ring(floor_r, 0.0), ring(floor_r, t_f)])
+    parts = [_convex_piece(floor)]
+    wall = [ring(*A), ring(*B), ring(*B_out), ring(*A_out)]
+    for i in range(n):
+        j = (i + 1) % n
+        parts.append(_convex_piece(np.vstack([w[[i, j]] for w in wall])))
+    profile = [(0.0, 0.0), (floor_r, 0.0), (floor_r, t_f),
+               (float(B_out[0]), float(B_out[1])), (r_top_in, H), (r_f, t_f), (0.0, t_f)]
+    visual = _revolve([(r * k, z) for r, z in profile], n, math.pi / n)
+    return BodyGeometry(tuple(parts), visual, floor_top_m=t_f,
+                        interior_half_xy_m=(r_top_in, r_top_in), interior_round=True,
+                        notes={"wall_tilt_rad": theta, "floor_radius_m": r_f})
+
+
+def _basket(extents, params: ShapeParams) -> BodyGeometry:
+    """An open box: floor plus four vertical walls, base at z = 0, centred in x-y."""
+    lx, ly, h = (float(e) for e in extents)
+    t, t_f = float(params.wall_thickness_m), float(params.floor_thickness_m)
+    if not (0 < 2 * t < min(lx, ly) and 0 < t_f < h):
+        raise ValueError("wall_thickness_m / floor_thickness_m do not fit the extents")
+    boxes = [
+        ((0.0, 0.0, t_f / 2), (lx / 2, ly / 2, t_f / 2)),                 # floor
+        ((lx / 2 - t / 2, 0.0, h / 2), (t / 2, ly / 2, h / 2)),           # +x wall
+        ((-lx / 2 + t / 2, 0.0, h / 2), (t / 2, ly / 2, h / 2)),          # -x wall
+        ((0.0, ly / 2 - t / 2, h / 2), (lx / 2 - t, t / 2, h / 2)),       # +y wall
+        ((0.0, -ly / 2 + t / 2, h / 2), (lx / 2 - t, t / 2, h / 2)),      # -y wall
+    ]
+    parts = tuple(_convex_piece(_box_corners(c, hx)) for c, hx in boxes)
+    visual = TriangleMesh.merge([box_mesh(hx, c) for c, hx in boxes])
+    return BodyGeometry(parts, visual, floor_top_m=t_f,
+                        interior_half_xy_m=(lx / 2 - t, ly / 2 - t), interior_round=False)
+
+
+ShapeClass = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket"]
+SHAPES: tuple[str, ...] = ("sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket")
+CONTAINER_SHAPES: tuple[str, ...] = ("plate", "bowl", "basket")
+
+
+def build_geometry(shape: str, extents, params: ShapeParams = ShapeParams()) -> BodyGeometry:
+    """The body geometry of a shape class fitted to ``extents`` (x, y, z full size, m).
+
+    Graspable shapes come centred on their bounding box; containers with their base at
+    z = 0 (see the module docstring). Raises ValueError if the parameters cannot fit.
+    """
+    if shape in ("sphere", "ellipsoid"):
+        return _lofted(extents, params)
+    if shape == "elongated":
+        return _bent(extents, params) if params.bend_m > 0 else _lofted(extents, params)
+    if shape == "box":
+        return _box(extents)
+    if shape == "plate":
+        return _round_container(extents, params, default_floor_ratio=0.72)
+    if shape == "bowl":
+        return _round_container(extents, params, default_floor_ratio=0.62)
+    if shape == "basket":
+        return _basket(extents, params)
+    raise ValueError(f"unknown shape class {shape!r} (known: {', '.join(SHAPES)})")
