@@ -96,7 +96,9 @@ def scenes_list(as_json: bool = typer.Option(False, "--json", help="Print JSON."
         } for s in scenes], indent=2))
         return
     table = Table(title=f"{len(scenes)} named scenes")
-    for col in ("scene", "suite", "format", "command", "distractors"):
+    # The scene name is what a user copies into the next command: never cut it.
+    table.add_column("scene", no_wrap=True, overflow="ignore")
+    for col in ("suite", "format", "command", "distractors"):
         table.add_column(col)
     for s in scenes:
         table.add_row(s.name, s.suite, s.task_format, s.command, ", ".join(s.distractors) or "-")
