@@ -49,12 +49,15 @@ def _local_xy(world: SimWorld, container_id: str, point_world) -> np.ndarray:
     return (invert(T) @ np.append(np.asarray(point_world, dtype=float), 1.0))[:2]
 
 
-def _inside_container(world: SimWorld, instance_id: str, container_id: str) -> tuple[bool, bool, bool]:
+def _inside_container(world: SimWorld, instance_id: str, container_id: str,
+                      measures: dict | None = None) -> tuple[bool, bool, bool]:
     """(centre inside the footprint, resting above the floor, low enough to be in it)."""
     cont = world.objects[container_id]
-    obj = world.objects[instance_id]
     centre = world.object_pose(instance_id)[:3, 3]
-    inside = bool(cont.spec.contains_xy(_local_xy(world, container_id, centre)))
+    local = _local_xy(world, container_id, centre)
+    inside = bool(cont.spec.contains_xy(local))
+    if measures is not None:
+        measures["offset_from_container_centre_m"] = float(np.hypot(*local))
     base_z = world.object_pose(container_id)[2, 3]
     lo, _ = world.object_aabb(instance_id)
     floor_z = base_z + cont.spec.floor_top_m
@@ -73,7 +76,7 @@ def judge(world: SimWorld) -> JudgeResult:
     measures: dict[str, float] = {}
 
     if task.family is TaskFamily.PUT_IN:
-        inside, above, low = _inside_container(world, task.target, task.container)
+        inside, above, low = _inside_container(world, task.target, task.container, measures)
         checks["target_inside_container_footprint"] = inside
         checks["target_resting_on_container_floor"] = above and low
     elif task.family is TaskFamily.PUT_ON:

@@ -36,6 +36,11 @@ APPROACH_CLEARANCE_M = 0.07
 FINGERTIP_TABLE_CLEARANCE_M = 0.006
 """Gap kept between the fingertips and the table when grasping low objects, metres."""
 PLACE_DROP_M = 0.012
+HELD_SPEED_SCALE = 0.12
+"""Largest fraction of the joint speed limits while carrying an object sideways. Faster
+transits (0.4, with a wrist turn of 2.5 rad) let the held object press into a finger pad
+against the weld assist's force limit; pybullet then jams the fingers on it so that they
+cannot open (seen in seed 2 of five scenes)."""
 """Gap between the held object's bottom and the surface it is released onto, metres."""
 
 
@@ -98,19 +103,35 @@ class PickPlaceOracle:
         lift[2, 3] = SAFE_TCP_Z_M
         self._move_line(lift, "lift", speed=0.5)
         place_xy, surface_z = self._place_spot(task)
-        place_T = top_down((place_xy[0], place_xy[1], SAFE_TCP_Z_M), self._best_yaw(
-            place_xy, yaw_of(lift), symmetric=math.pi))
+        place_T = self._place_pose(place_xy, SAFE_TCP_Z_M)
         self._move_cartesian_high(place_T, "over the place spot")
         down = place_T.copy()
         down[2, 3] = surface_z + hang_m + PLACE_DROP_M
         self._move_line(down, "lower to place", speed=0.4)
-        self.body.set_gripper(self.spec.gripper_max_width_m)
-        self._log("open gripper")
+        self._release()
         up = down.copy()
         up[2, 3] = SAFE_TCP_Z_M
         self._move_line(up, "retreat", speed=0.5)
         self._move_joints(self.spec.observe_q, "back to the observation pose")
         self.world.settle(0.5)
+
+    def _release(self) -> None:
+        """Open the gripper; if a finger stays jammed on the object, re-grip and open again.
+
+        After a large wrist rotation while holding, pybullet can leave a round object
+        wedged against a finger pad's edge, so that the open command stalls with the
+        object still between the pads. Squeezing a little and opening again (what an
+        operator does with a real gripper) frees it; the release is then checked.
+        """
+        full = self.spec.gripper_max_width_m
+        result = self.body.set_gripper(full)
+        for attempt in range(2):
+            if not result.blocked:
+                break
+            self._log(f"open gripper: stalled at {result.opening_m * 1000:.1f} mm, re-gripping")
+            self.body.set_gripper(max(0.0, result.opening_m - 0.006), force_n=20.0)
+            result = self.body.set_gripper(full, force_n=self.spec.gripper_max_force_n)
+        self._log(f"open gripper: opening {result.opening_m * 1000:.1f} mm")
 
     # -- task geometry from ground truth --------------------------------------------
 
@@ -162,6 +183,28 @@ class PickPlaceOracle:
         k = round((natural - yaw) / symmetric)
         candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
         return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
+
+    def _place_pose(self, xy, z: float) -> np.ndarray:
+        """Top-down tcp pose over ``xy`` that the transit reaches without flipping the wrist.
+
+        A two-finger release is symmetric under a half turn, so the yaw may be the
+        current one plus any multiple of pi. Depending on where the grasp left J6, some
+        of these need J6 to run past its limit on the way (the IK then flips the wrist
+        mid-transit). Of the candidates whose straight transit stays on one IK branch,
+        the one with the least joint travel wins. Assumes the tcp is at transit height.
+        """
+        start = self._tcp_T()
+        q_now = self.world.arm_q()
+        y_now = yaw_of(start)
+        best, best_travel = None, math.inf
+        for k in (0, -1, 1):
+            T = top_down((xy[0], xy[1], z), y_now + k * math.pi)
+            path = self._line_q_path(start, T, q_now, 12)
+            if path is not None and (travel := float(np.abs(np.diff(path, axis=0)).sum())) < best_travel:
+                best, best_travel = T, travel
+        if best is None:  # fall back to the natural heading; _move_line reports failures
+            best = top_down((xy[0], xy[1], z), self._best_yaw(xy, y_now, symmetric=math.pi))
+        return best
 
     def _place_spot(self, task) -> tuple[np.ndarray, float]:
         """Where to release the target (xy) and the height of the surface below it."""
@@ -217,24 +260,38 @@ class PickPlaceOracle:
             up[2, 3] = SAFE_TCP_Z_M
             self._move_line(up, f"{what} (rise)")
             start = up
-        self._move_line(goal_T, what, n=12, start=start)
+        self._move_line(goal_T, what, n=12, start=start, carrying=True)
 
     def _move_line(self, goal_T: np.ndarray, what: str, speed: float = 1.0, n: int = 8,
-                   start: np.ndarray | None = None) -> None:
+                   start: np.ndarray | None = None, carrying: bool = False) -> None:
         """Straight-line TCP motion with linear yaw interpolation (both top-down)."""
         start = self._tcp_T() if start is None else start
-        q = self.world.arm_q()
-        path = [q]
+        path = self._line_q_path(start, goal_T, self.world.arm_q(), n)
+        if path is None:
+            raise OracleFailure(f"IK jumped along the straight line '{what}'")
+        scale = self.speed_scale * speed
+        if carrying:
+            scale = min(scale, HELD_SPEED_SCALE)
+        traj = retime_path(np.array(path), self.spec.velocity_limits, scale)
+        self._execute(traj, what)
+
+    def _line_q_path(self, start: np.ndarray, goal_T: np.ndarray, q0: np.ndarray,
+                     n: int) -> list[np.ndarray] | None:
+        """IK waypoints along the straight line, or None if the IK changes branch on it."""
+        path = [np.asarray(q0, dtype=float)]
         y0, y1 = yaw_of(start), yaw_of(goal_T)
         dyaw = math.remainder(y1 - y0, 2 * math.pi)
+        q = path[0]
         for s in np.linspace(0.0, 1.0, n + 1)[1:]:
             pos = (1 - s) * start[:3, 3] + s * goal_T[:3, 3]
-            q = self._ik(top_down(pos, y0 + s * dyaw), q)
+            try:
+                q = self._ik(top_down(pos, y0 + s * dyaw), q)
+            except OracleFailure:
+                return None
             if np.max(np.abs(q - path[-1])) > 0.6:
-                raise OracleFailure(f"IK jumped along the straight line '{what}'")
+                return None
             path.append(q)
-        traj = retime_path(np.array(path), self.spec.velocity_limits, self.speed_scale * speed)
-        self._execute(traj, what)
+        return path
 
     def _log(self, line: str) -> None:
         self.report.steps.append(f"t={self.world.sim_time_s:6.2f}s {line}")

@@ -27,6 +27,8 @@ from unimanip.sim.scene import Scene
 
 log = logging.getLogger(__name__)
 
+FINGER_STOPPED_MPS = 0.002
+"""Finger speed below which a closing gripper counts as settled on an object, m/s."""
 TABLE_THICKNESS_M = 0.04
 
 
@@ -246,6 +248,12 @@ class SimWorld:
                 self.release_weld()
             return
         if not self._gripper_closing:
+            return
+        # Weld only once the fingers have stopped on the object: welding at first touch
+        # fixes the object where one pad met it, and the still-closing pads then press
+        # into it against the weld (pybullet can then jam a pad inside the object).
+        speeds = p.getJointStates(self.robot_id, self.finger_idx, physicsClientId=self.client)
+        if max(abs(s[1]) for s in speeds) > FINGER_STOPPED_MPS:
             return
         for obj in self.objects.values():
             if self.fingers_touching(obj.body_id):

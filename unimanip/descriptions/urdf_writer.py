@@ -56,7 +56,7 @@ FINGER_VELOCITY_MPS = 0.05
 """Speed limit of each finger joint (the opening changes at up to 0.1 m/s)."""
 TCP_Z_M = 0.14
 """Distance of the tool centre point from the flange along the approach axis."""
-PAD_SIZE_M: Vec3 = (0.02, 0.01, 0.05)
+PAD_SIZE_M: Vec3 = (0.02, 0.02, 0.05)
 """Finger pad box: width (x), thickness (y, closing axis), length (z, approach axis)."""
 PALM_Z_M = 0.09
 """Front face of the gripper housing. The fingertips reach 7.5 cm beyond it, so objects

@@ -237,9 +237,9 @@
   </joint>
   <link name="left_finger">
     <inertial>
-      <origin xyz="-0.011914 -0.00747058824 0.107561275" rpy="0 0 0"/>
+      <origin xyz="-0.011914 -0.00468421053 0.117203947" rpy="0 0 0"/>
       <mass value="0.04"/>
-      <inertia ixx="4.46766167e-05" ixy="0" ixz="0" iyy="4.56478278e-05" iyz="0" izz="1.69545559e-06"/>
+      <inertia ixx="4.10520337e-05" ixy="0" ixz="0" iyy="4.13991805e-05" iyz="0" izz="2.31951985e-06"/>
     </inertial>
     <visual>
       <origin xyz="-0.011914 -0.006 0.079375" rpy="0 0 0"/>
@@ -251,13 +251,13 @@
       <geometry><box size="0.02 0.008 0.065"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.011914 -0.009 0.136875" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.01 0.05"/></geometry>
+      <origin xyz="-0.011914 -0.004 0.136875" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.02 0.05"/></geometry>
       <material name="pad"/>
     </visual>
     <collision>
-      <origin xyz="-0.011914 -0.009 0.136875" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.01 0.05"/></geometry>
+      <origin xyz="-0.011914 -0.004 0.136875" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.02 0.05"/></geometry>
     </collision>
   </link>
   <joint name="right_finger_joint" type="prismatic">
@@ -269,9 +269,9 @@
   </joint>
   <link name="right_finger">
     <inertial>
-      <origin xyz="-0.011914 -0.00747058824 0.107561275" rpy="0 0 0"/>
+      <origin xyz="-0.011914 -0.00468421053 0.117203947" rpy="0 0 0"/>
       <mass value="0.04"/>
-      <inertia ixx="4.46766167e-05" ixy="0" ixz="0" iyy="4.56478278e-05" iyz="0" izz="1.69545559e-06"/>
+      <inertia ixx="4.10520337e-05" ixy="0" ixz="0" iyy="4.13991805e-05" iyz="0" izz="2.31951985e-06"/>
     </inertial>
     <visual>
       <origin xyz="-0.011914 -0.006 0.079375" rpy="0 0 0"/>
@@ -283,13 +283,13 @@
       <geometry><box size="0.02 0.008 0.065"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.011914 -0.009 0.136875" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.01 0.05"/></geometry>
+      <origin xyz="-0.011914 -0.004 0.136875" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.02 0.05"/></geometry>
       <material name="pad"/>
     </visual>
     <collision>
-      <origin xyz="-0.011914 -0.009 0.136875" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.01 0.05"/></geometry>
+      <origin xyz="-0.011914 -0.004 0.136875" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.02 0.05"/></geometry>
     </collision>
   </link>
   <joint name="tcp_joint" type="fixed">
