@@ -164,12 +164,21 @@ class SimWorld:
 
     def link_pose(self, link: int) -> np.ndarray:
         if link == -1:
-            return self.body_pose(self.robot_id)
+            return self.world_T_base()
         st = p.getLinkState(self.robot_id, link, computeForwardKinematics=True, physicsClientId=self.client)
         return pose(st[4], st[5])
 
     def world_T_base(self) -> np.ndarray:
-        return self.body_pose(self.robot_id)
+        """(4, 4) pose of the robot's URDF base frame F_b in the world.
+
+        Not ``getBasePositionAndOrientation``: for a URDF body that is the base link's
+        centre of mass (4 cm above F_b for our arms), which would shift every pose the
+        robot reports against its own forward kinematics.
+        """
+        world_T_com = self.body_pose(self.robot_id)
+        info = p.getDynamicsInfo(self.robot_id, -1, physicsClientId=self.client)
+        base_T_com = pose(info[3], info[4])
+        return world_T_com @ invert(base_T_com)
 
     def contacts_between(self, body_a: int, body_b: int, link_a: Optional[int] = None) -> list:
         kw = {"linkIndexA": link_a} if link_a is not None else {}

@@ -28,6 +28,24 @@ def test_observation_has_the_protocols_fields(body):
     assert not hasattr(obs, "segmentation")
 
 
+def test_observed_poses_agree_with_our_forward_kinematics(body):
+    """What the robot reports (tcp, camera) is what our kinematics says for its joints.
+
+    Regression: the base pose once came from the base link's centre of mass, 4 cm above
+    the URDF base frame, so every reported pose was shifted against the kinematics.
+    """
+    from unimanip.motion.kinematics import RobotKinematics
+
+    kin = RobotKinematics(body.spec)
+    for q in (body.spec.home_q, body.spec.observe_q):
+        body.world.reset_arm(q)
+        obs = body.observe()
+        np.testing.assert_allclose(obs.base_T_tcp, kin.fk(obs.joint_positions), atol=1e-5)
+        np.testing.assert_allclose(obs.base_T_camera,
+                                   kin.frame_pose(obs.joint_positions, body.spec.camera_frame),
+                                   atol=1e-5)
+
+
 def test_trajectory_reaches_its_goal(body):
     spec = body.spec
     traj = smoothstep_move(body.world.arm_q(), spec.observe_q, spec.velocity_limits)
