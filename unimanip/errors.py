@@ -30,3 +30,31 @@ class RobotError(UniManipError):
 
 class KinematicsError(UniManipError):
     """Inverse kinematics found no acceptable solution."""
+
+
+class PlanningError(UniManipError):
+    """Motion planning refused its input or found no acceptable motion."""
+
+
+class StartBlockedError(PlanningError):
+    """The start of a path search lies in an obstacle or within the safety clearance."""
+
+
+class GoalBlockedError(PlanningError):
+    """The goal of a path search lies in an obstacle or within the safety clearance."""
+
+
+class NoPathError(PlanningError):
+    """Start and goal are free but no path with the required clearance joins them."""
+
+
+class OutsideWorkspaceError(PlanningError):
+    """A start or goal lies outside the occupancy workspace box."""
+
+
+class UnreachableError(PlanningError):
+    """Inverse kinematics found no configuration for a pose on the planned path."""
+
+
+class TrajectoryCheckError(PlanningError):
+    """A planned trajectory failed its final check against the occupancy."""
