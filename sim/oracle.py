@@ -116,22 +116,10 @@ class PickPlaceOracle:
         self.world.settle(0.5)
 
     def _release(self) -> None:
-        """Open the gripper; if a finger stays jammed on the object, re-grip and open again.
-
-        After a large wrist rotation while holding, pybullet can leave a round object
-        wedged against a finger pad's edge, so that the open command stalls with the
-        object still between the pads. Squeezing a little and opening again (what an
-        operator does with a real gripper) frees it; the release is then checked.
-        """
-        full = self.spec.gripper_max_width_m
-        result = self.body.set_gripper(full)
-        for attempt in range(2):
-            if not result.blocked:
-                break
-            self._log(f"open gripper: stalled at {result.opening_m * 1000:.1f} mm, re-gripping")
-            self.body.set_gripper(max(0.0, result.opening_m - 0.006), force_n=20.0)
-            result = self.body.set_gripper(full, force_n=self.spec.gripper_max_force_n)
-        self._log(f"open gripper: opening {result.opening_m * 1000:.1f} mm")
+        """Open the gripper fully and log the opening it reached."""
+        result = self.body.set_gripper(self.spec.gripper_max_width_m)
+        self._log(f"open gripper: opening {result.opening_m * 1000:.1f} mm"
+                  + (" (stalled)" if result.blocked else ""))
 
     # -- task geometry from ground truth --------------------------------------------
 

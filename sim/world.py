@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import math
+import zlib
 from dataclasses import dataclass, field
 from typing import Callable, Optional
 
@@ -55,7 +56,9 @@ class SimWorld:
         self.scene = scene
         self.seed = seed
         self.config = config or SimConfig()
-        self.rng = np.random.default_rng(seed)
+        # The scene's name is part of the seed: seed 0 of two scenes is two layouts, not
+        # the same random draws applied to two object lists.
+        self.rng = np.random.default_rng([seed, zlib.crc32(scene.name.encode())])
         self.spec: RobotSpec = get_robot(robot or scene.robot)
         self.client = p.connect(p.DIRECT)
         self.sim_time_s = 0.0
@@ -63,6 +66,7 @@ class SimWorld:
         self._weld: Optional[int] = None
         self.held_body: Optional[int] = None
         self._gripper_closing = False
+        self._filtered_pairs: set[tuple[int, int, int]] = set()
         try:
             self._build()
         except Exception:
@@ -229,6 +233,7 @@ class SimWorld:
         opening = width_m > self.gripper_opening() + 0.002
         if opening:
             self.release_weld()
+            self._forget_finger_contacts()
         self._gripper_closing = not opening
         self._finger_target = width_m / 2
         self._finger_force = float(force_n)
@@ -299,10 +304,30 @@ class SimWorld:
         """Call ``fn(world)`` after every physics step (video recorders, fault injectors)."""
         self._step_callbacks.append(fn)
 
+    def _forget_finger_contacts(self) -> None:
+        """Drop pybullet's cached contact points between the finger pads and what they hold.
+
+        Bullet keeps a manifold of contact points per pair between steps. After a firm
+        grasp on a convex-hull fruit it can keep a point whose normal points into the
+        pad; when the pad opens, that point reads as growing penetration and the solver
+        pulls the pad back with the full motor force, so the gripper cannot let go (seen
+        on apples and tomatoes). Filtering the pair out for the next step clears the
+        manifold; the pads are moving away from the object then, so nothing is lost.
+        """
+        c = self.client
+        for cp in p.getContactPoints(bodyA=self.robot_id, physicsClientId=c):
+            if cp[3] in self.finger_links and cp[2] != self.robot_id:
+                p.setCollisionFilterPair(self.robot_id, cp[2], cp[3], cp[4], 0, physicsClientId=c)
+                self._filtered_pairs.add((cp[2], cp[3], cp[4]))
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self._apply_controls()
             p.stepSimulation(physicsClientId=self.client)
+            while self._filtered_pairs:
+                body, link, other_link = self._filtered_pairs.pop()
+                p.setCollisionFilterPair(self.robot_id, body, link, other_link, 1,
+                                         physicsClientId=self.client)
             self.sim_time_s += self.config.timestep_s
             self._update_weld()
             self._monitor()
