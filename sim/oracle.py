@@ -106,7 +106,10 @@ class PickPlaceOracle:
         place_T = self._place_pose(place_xy, SAFE_TCP_Z_M)
         self._move_cartesian_high(place_T, "over the place spot")
         down = place_T.copy()
-        down[2, 3] = surface_z + hang_m + PLACE_DROP_M
+        # Whichever reaches lower below the tcp, the held object or the fingertips (a
+        # small object held at its centre), must stop just above the surface.
+        reach_below = max(hang_m, self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M)
+        down[2, 3] = surface_z + reach_below + PLACE_DROP_M
         self._move_line(down, "lower to place", speed=0.4)
         self._release()
         up = down.copy()
@@ -203,7 +206,12 @@ class PickPlaceOracle:
         if task.family is TaskFamily.PUT_ON:
             return T[:2, 3].copy(), self._top_z(task.container)
         target = self.world.objects[task.target]
-        gap = cont.spec.footprint_radius_m + target.spec.footprint_radius_m + MOVE_TO_SUCCESS_MARGIN_M * 0.4
+        # Far enough out that the open fingers (which stick out past a small target)
+        # miss the reference, near enough to count as "next to" it.
+        success = cont.spec.footprint_radius_m + target.spec.footprint_radius_m + MOVE_TO_SUCCESS_MARGIN_M
+        half_span = self.spec.gripper_max_width_m / 2 + 0.015  # pad faces plus pad thickness
+        gap = min(cont.spec.footprint_radius_m + max(target.spec.footprint_radius_m, half_span) + 0.01,
+                  success - 0.015)
         best, best_clear = None, -1.0
         for ang in np.linspace(-math.pi, math.pi, 16, endpoint=False):
             xy = T[:2, 3] + gap * np.array([math.cos(ang), math.sin(ang)])
