@@ -144,6 +144,13 @@ class OccupancyConfig:
     """Depth beyond this reads as no value (far, noisy returns)."""
     hole_fill_px: int = 2
     """Fill invalid regions up to about twice this many pixels across; 0 disables."""
+    min_depth_support: int = 2
+    """A valid pixel needs this many of its 8 neighbours at about its depth (within
+    ``depth_support_tol_m`` + 3 % of the depth) or it is dropped as a "flying pixel" or
+    speckle; 0 disables. One such point in mid-air becomes, after the gravity fill, a
+    pillar down to the table (seen at the finger pads' edges)."""
+    depth_support_tol_m: float = 0.01
+    """Absolute part of the depth agreement a supporting neighbour needs, metres."""
     unknown: UnknownPolicy = "occupied_below"
     """What unobserved voxels count as (see the module docstring)."""
     unknown_ceiling_m: float = 0.10
@@ -173,6 +180,13 @@ class OccupancyConfig:
         _check_int(self.min_points_per_voxel, "min_points_per_voxel", 1)
         _check_int(self.closing_radius_vox, "closing_radius_vox", 0)
         _check_int(self.hole_fill_px, "hole_fill_px", 0)
+        _check_int(self.min_depth_support, "min_depth_support", 0)
+        if self.min_depth_support > 8:
+            raise ConfigError(f"min_depth_support counts 8-neighbours (0-8); got "
+                              f"{self.min_depth_support}")
+        if not (np.isfinite(self.depth_support_tol_m) and self.depth_support_tol_m >= 0):
+            raise ConfigError(f"depth_support_tol_m must be a depth >= 0 in metres; got "
+                              f"{self.depth_support_tol_m}")
         if self.closing_shape not in _CLOSING_SHAPES:
             raise ConfigError(f"OccupancyConfig.closing_shape must be one of {_CLOSING_SHAPES}; "
                               f"got {self.closing_shape!r}")
@@ -477,6 +491,33 @@ def fill_depth_holes(depth_m: np.ndarray, valid: np.ndarray,
     return np.where(ok, cur, np.float32(0)), ok
 
 
+def unsupported_pixels(depth_m: np.ndarray, valid: np.ndarray, tol_m: float,
+                       min_support: int = 2) -> np.ndarray:
+    """(H, W) bool: valid pixels with fewer than ``min_support`` 8-neighbours at their depth.
+
+    A neighbour supports a pixel when both are valid and their depths differ by at most
+    ``tol_m + 0.03 * depth``. Real surfaces, even seen obliquely at a depth edge, have
+    several supporting neighbours; "flying pixels" between a foreground edge and the
+    background, and single-pixel speckles, have none.
+    """
+    d = np.where(valid, depth_m, np.nan).astype(np.float32)
+    tol = np.float32(tol_m) + np.float32(0.03) * d
+    support = np.zeros(d.shape, dtype=np.uint8)
+    H, W = d.shape
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy == 0 and dx == 0:
+                continue
+            ys = slice(max(dy, 0), H + min(dy, 0))
+            yd = slice(max(-dy, 0), H + min(-dy, 0))
+            xs = slice(max(dx, 0), W + min(dx, 0))
+            xd = slice(max(-dx, 0), W + min(-dx, 0))
+            with np.errstate(invalid="ignore"):
+                close = np.abs(d[ys, xs] - d[yd, xd]) <= tol[yd, xd]
+            support[yd, xd] += close
+    return valid & (support < min_support)
+
+
 def _min3x3(a: np.ndarray) -> np.ndarray:
     """3x3 minimum filter with +inf beyond the image (separable shifted minima)."""
     rows = a.copy()
@@ -720,6 +761,9 @@ def build_occupancy(depth_m, K, base_T_cam, config: OccupancyConfig = OccupancyC
             f"depth frame has no valid pixels in [{config.min_depth_m}, {config.max_depth_m}] m "
             f"({depth.shape[1]}x{depth.shape[0]}, all 0/NaN or out of range); check the camera "
             "stream and the depth units (metres), or take a new observation")
+    if config.min_depth_support > 0:
+        valid &= ~unsupported_pixels(depth, valid, config.depth_support_tol_m,
+                                     config.min_depth_support)
     depth_f, valid = fill_depth_holes(depth, valid, config.hole_fill_px)
     clock.lap("depth_filter")
 

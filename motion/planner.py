@@ -87,6 +87,11 @@ class PlannerConfig:
     """Joint acceleration limit (all joints), rad/s^2, before ``speed_scale``."""
     check_step_rad: float = 0.02
     """Joint-space spacing of the final check's samples, radians."""
+    transit_ceiling_m: float = 0.30
+    """Highest tcp height (F_b z) the searched part may use, metres. The arm's reach
+    shrinks with height (the A1 reaches only about 0.3 m out at a 0.35 m tcp height), so
+    a path searched higher can fail IK; a start or goal above it (an observation pose)
+    is joined to it by a vertical segment."""
     search_backend: str = "c"
     """A* implementation: ``"c"`` (compiled) or ``"python"`` (the heapq reference)."""
     occupancy: OccupancyConfig = field(default_factory=OccupancyConfig)
@@ -94,6 +99,7 @@ class PlannerConfig:
 
     def __post_init__(self) -> None:
         for name in ("r_safe_m", "dock_clearance_m", "max_dock_m", "waypoint_step_m",
+                     "transit_ceiling_m",
                      "max_joint_step_rad", "speed_scale", "acceleration_limit_radps2",
                      "check_step_rad"):
             v = getattr(self, name)
@@ -180,21 +186,24 @@ class MotionPlanner:
         motion.timings_ms["total"] = (time.perf_counter() - t0) * 1e3
         return motion
 
-    def gripper_box(self, q: Sequence[float], margin_m: float = 0.01) -> ExclusionBox:
+    def gripper_box(self, q: Sequence[float], margin_m: float = 0.03) -> ExclusionBox:
         """The gripper's fingers and housing as an oriented box in F_b at joints ``q``.
 
         It spans the tcp frame from the fingertips back to the flange, as wide as the
         fully open fingers, plus ``margin_m``; its points are dropped before voxelising.
+        The wrist camera sees the finger pads' edges obliquely and noisily; a point kept
+        there would, after the gravity fill, stand as a pillar under each finger, so the
+        margin ahead of the fingertips is generous (3 cm).
         """
         T_tcp = self.kin.fk(q)
         flange = self.kin.frame_pose(q, self.spec.flange_link)[:3, 3]
         back = float(np.linalg.norm(flange - T_tcp[:3, 3]))
         half_width = self.spec.gripper_max_width_m / 2 + 0.02 + margin_m
-        # The pads reach about 2.5 cm past the tcp; the box runs from there to the flange.
-        front, rear = 0.03 + margin_m, back
+        # The pads reach 2.5 cm past the tcp; the box runs from there to the flange.
+        front, rear = 0.025 + margin_m, back
         centre = T_tcp.copy()
         centre[:3, 3] = T_tcp[:3, 3] + T_tcp[:3, 2] * (front - rear) / 2
-        return ExclusionBox(centre, (0.03 + margin_m, half_width, (front + rear) / 2),
+        return ExclusionBox(centre, (0.02 + margin_m, half_width, (front + rear) / 2),
                             drop_points=True, label="gripper")
 
     # --- f_plan ------------------------------------------------------------------------
@@ -252,16 +261,20 @@ class MotionPlanner:
             dock = self._straight_clear(phi, grid, goal, "goal")
             escape_len = float(np.linalg.norm(escape - start_T[:3, 3]))
             dock_len = float(np.linalg.norm(dock - goal[:3, 3]))
+            # Above the transit ceiling, straight down (up) to it, then search below it.
+            phi_search, ceiling = self._below_ceiling(phi, grid)
+            head = [start_T[:3, 3], escape, *self._drop_to(escape, ceiling, phi, grid, "start")]
+            tail = [*self._drop_to(dock, ceiling, phi, grid, "goal")[::-1], dock, goal[:3, 3]]
             t = time.perf_counter()
-            mid, search = plan_voxel_path(phi, grid, escape, dock, cfg.r_safe_m,
+            mid, search = plan_voxel_path(phi_search, grid, head[-1], tail[0], cfg.r_safe_m,
                                           backend=cfg.search_backend)
             timings["search"] = (time.perf_counter() - t) * 1e3
             t = time.perf_counter()
-            mid = shortcut_path(mid, free_space(phi, cfg.r_safe_m), grid)
+            mid = shortcut_path(mid, free_space(phi_search, cfg.r_safe_m), grid)
             timings["smoothing"] = (time.perf_counter() - t) * 1e3
-            path = _join(start_T[:3, 3], mid, goal[:3, 3])
+            path = _join(np.vstack(head[:-1]), mid, np.vstack(tail[1:]))
             t = time.perf_counter()
-            waypoints = self._waypoints(start_T, goal, escape, mid, dock)
+            waypoints = self._waypoints(start_T, goal, np.vstack(head), mid, np.vstack(tail))
             timings["orientation"] = (time.perf_counter() - t) * 1e3
         else:
             path = np.vstack([start_T[:3, 3], goal[:3, 3]])
@@ -310,7 +323,7 @@ class MotionPlanner:
         for i, v in enumerate(vals):
             if v >= cfg.r_safe_m and inside[i]:
                 return pts[i]
-            if v < cfg.dock_clearance_m:
+            if v < cfg.dock_clearance_m - 1e-6:  # a voxel-face neighbour is exactly r away
                 where = "at" if i == 0 else f"{i * step:.3f} m back along the approach axis from"
                 raise err(f"the {which} pose is blocked: an occupied voxel is {v:.3f} m from the "
                           f"tcp {where} {np.round(p0, 3).tolist()} m (needs "
@@ -322,20 +335,52 @@ class MotionPlanner:
                   f"the {which} {np.round(p0, 3).tolist()} m has the clearance r_safe = "
                   f"{cfg.r_safe_m} m inside the workspace; lower r_safe or enlarge max_dock_m")
 
-    def _waypoints(self, start_T, goal_T, escape, mid, dock) -> np.ndarray:
-        """7-D IK targets: escape at the start orientation, Slerp between, dock at the goal's."""
+    def _below_ceiling(self, phi: np.ndarray, grid: VoxelGrid) -> tuple[np.ndarray, float]:
+        """Φ with every voxel above the transit ceiling blocked, and the ceiling height."""
+        cfg = self.config
+        k = int(math.floor((cfg.transit_ceiling_m - grid.origin_m[2]) / grid.resolution_m))
+        if k >= grid.shape[2]:
+            return phi, float(grid.upper_m[2])
+        k = max(k, 0)
+        out = np.array(phi, dtype=np.float32, copy=True)
+        out[:, :, k:] = 0.0
+        return out, grid.origin_m[2] + (k - 0.5) * grid.resolution_m
+
+    def _drop_to(self, p: np.ndarray, ceiling_m: float, phi: np.ndarray, grid: VoxelGrid,
+                 which: str) -> list[np.ndarray]:
+        """[p straight below ``p`` at the ceiling] if ``p`` is above it, else []; checked."""
+        if p[2] <= ceiling_m:
+            return []
+        low = np.array([p[0], p[1], ceiling_m])
+        n = int(math.ceil((p[2] - ceiling_m) / (grid.resolution_m / 2))) + 1
+        pts = np.linspace(p, low, n)
+        inside = grid.contains(pts)
+        vals = np.full(n, np.inf)
+        if inside.any():
+            vals[inside] = esdf_at(phi, grid, pts[inside], method="nearest")
+        if vals.min() < self.config.r_safe_m:
+            err = StartBlockedError if which == "start" else GoalBlockedError
+            raise err(f"the {which} is above the transit ceiling ({self.config.transit_ceiling_m} "
+                      f"m) and the way straight down to it from {np.round(p, 3).tolist()} m comes "
+                      f"within {vals.min():.3f} m of an obstacle; raise transit_ceiling_m or "
+                      "start lower")
+        return [low]
+
+    def _waypoints(self, start_T, goal_T, head: np.ndarray, mid: np.ndarray,
+                   tail: np.ndarray) -> np.ndarray:
+        """7-D IK targets: ``head`` at the start orientation, Slerp along ``mid``, ``tail``
+        at the goal's. ``head`` ends where ``mid`` starts, ``tail`` starts where it ends."""
         step = self.config.waypoint_step_m
         parts = []
-        if np.linalg.norm(escape - start_T[:3, 3]) > 1e-9:
-            seg = resample_path(np.vstack([start_T[:3, 3], escape]), step)[1:]
-            parts.append(_with_orientation(seg, start_T))
+        h = _dedup(head)
+        if len(h) > 1:
+            parts.append(_with_orientation(resample_path(h, step)[1:], start_T))
         m = resample_path(mid, step) if len(mid) > 1 else mid
         if len(m) > 1:
-            ends_s, ends_g = start_T.copy(), goal_T.copy()
-            parts.append(waypoints_7d(m, ends_s, ends_g)[1:])
-        if np.linalg.norm(dock - goal_T[:3, 3]) > 1e-9:
-            seg = resample_path(np.vstack([dock, goal_T[:3, 3]]), step)[1:]
-            parts.append(_with_orientation(seg, goal_T))
+            parts.append(waypoints_7d(m, start_T, goal_T)[1:])
+        tl = _dedup(tail)
+        if len(tl) > 1:
+            parts.append(_with_orientation(resample_path(tl, step)[1:], goal_T))
         if not parts:  # start == goal
             parts.append(_with_orientation(goal_T[:3, 3][None], goal_T))
         return np.vstack(parts)
@@ -414,11 +459,15 @@ class MotionPlanner:
         return T
 
 
-def _join(start: np.ndarray, mid: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    pts = [start[None], mid, goal[None]]
-    out = np.vstack(pts)
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(out, axis=0), axis=1) > 1e-9])
-    return out[keep]
+def _dedup(points: np.ndarray) -> np.ndarray:
+    """The polyline without consecutive repeated points."""
+    p = np.atleast_2d(points)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-9])
+    return p[keep]
+
+
+def _join(*parts: np.ndarray) -> np.ndarray:
+    return _dedup(np.vstack([np.atleast_2d(p) for p in parts]))
 
 
 def _with_orientation(points: np.ndarray, T: np.ndarray) -> np.ndarray:

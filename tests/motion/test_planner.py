@@ -189,3 +189,26 @@ def test_time_parameterise_keeps_both_limits(n, scale, seed):
 def test_time_parameterise_drops_repeated_points():
     traj = time_parameterise([[0.0] * 6, [0.0] * 6, [0.1] * 6], [1.0] * 6, [2.0] * 6)
     assert len(traj.times_s) == 2
+
+
+def test_a_start_above_the_transit_ceiling_comes_straight_down_to_it(wall_map):
+    cfg = PlannerConfig(transit_ceiling_m=0.25)
+    q_high = np.asarray(SPEC.observe_q)  # tcp 0.36 m above the table
+    motion = MotionPlanner(KIN, cfg).plan(q_high, top_down((0.35, -0.15, 0.08), 0.0), wall_map)
+    p = motion.path_m
+    assert p[0, 2] > 0.30
+    np.testing.assert_allclose(p[1, :2], p[0, :2], atol=1e-9)  # vertical first segment
+    assert p[1, 2] <= 0.25
+    assert p[1:, 2].max() <= 0.25 + 1e-9  # the rest stays below the ceiling
+
+
+def test_unsupported_depth_pixels_are_dropped():
+    from unimanip.motion.occupancy import unsupported_pixels
+
+    d = np.full((20, 20), 0.45, np.float32)
+    d[10:, :] = 0.12           # a near surface (finger) below a far one (table)
+    d[10, 7] = 0.2             # a flying pixel at the edge
+    d[3, 3] = 0.30             # a speckle on the table
+    bad = unsupported_pixels(d, d > 0, tol_m=0.01)
+    assert bad[10, 7] and bad[3, 3]
+    assert bad.sum() == 2      # both surfaces, edges included, are kept

@@ -119,3 +119,17 @@ def test_plan_from_observation_is_the_whole_call(setup):
     res = body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
     assert res.status is TrajectoryStatus.REACHED, res.message
     assert contacts.touched == set()
+
+
+def test_the_map_holds_nothing_taller_than_the_tallest_object(setup):
+    """No phantom pillars: finger-edge speckles and flying pixels would each become a
+    column of occupied voxels down to the table after the gravity fill."""
+    world, body, kin, obs, goal_T = setup
+    planner = MotionPlanner(kin)
+    occ = build_occupancy(obs.depth, obs.intrinsics.K, obs.base_T_camera,
+                          planner.config.occupancy,
+                          exclude_boxes=[planner.gripper_box(obs.joint_positions)])
+    tallest = max(world.object_aabb(i)[1][2] for i in world.objects)
+    seen = occ.occupied & ~occ.unknown  # unknown space below the ceiling is occupied by policy
+    z = occ.grid.centre_of(np.argwhere(seen))[:, 2]
+    assert z.max() <= tallest + 0.02

@@ -1,0 +1,40 @@
+"""View poses: the wrist camera ends up above a table point, looking at it."""
+
+import numpy as np
+import pytest
+
+from unimanip.errors import UnreachableError
+from unimanip.motion.kinematics import RobotKinematics
+from unimanip.motion.views import camera_pose_looking_at, look_at, project
+from unimanip.robots import get_robot
+
+K = np.array([[615.0, 0, 320], [0, 615.0, 240], [0, 0, 1]])
+
+
+def test_the_constructed_pose_looks_through_the_point():
+    T = camera_pose_looking_at((0.4, 0.2, 0.0), 0.45)
+    assert abs(np.linalg.det(T[:3, :3]) - 1) < 1e-9
+    uv = project(T, K, (0.4, 0.2, 0.0))
+    np.testing.assert_allclose(uv, (320, 240), atol=1e-6)
+    assert T[2, 3] == pytest.approx(0.45)
+
+
+@pytest.mark.parametrize("arm", ["a1", "rm65"])
+def test_look_at_points_across_the_table(arm):
+    spec = get_robot(arm)
+    kin = RobotKinematics(spec)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        r = rng.uniform(spec.min_reach_m + 0.05, spec.reach_m - 0.05)
+        a = rng.uniform(-0.8, 0.8)
+        point = (r * np.cos(a), r * np.sin(a), 0.0)
+        view = look_at(kin, point, spec.observe_q)
+        assert spec.within_limits(view.q)
+        uv = project(view.base_T_camera, K, point)
+        assert uv is not None and np.linalg.norm(uv - (320, 240)) < 40  # near the centre
+
+
+def test_a_point_out_of_reach_is_refused():
+    spec = get_robot("a1")
+    with pytest.raises(UnreachableError, match="outside the arm's reach"):
+        look_at(RobotKinematics(spec), (1.5, 0.0, 0.0), spec.observe_q)
