@@ -182,6 +182,31 @@ def real_frames(seeds: int, repeats: int, width: int = 640, height: int = 480) -
             "skipped_out_of_view": skipped}
 
 
+def figures(out_dir: Path, width: int, height: int) -> list[Path]:
+    """The paper's Figs. 6-7 for the first clutter frame: occupancy voxels and ESDF slice."""
+    from unimanip.motion.kinematics import RobotKinematics
+    from unimanip.motion.occupancy import build_occupancy
+    from unimanip.motion.esdf import compute_esdf
+    from unimanip.motion.planner import MotionPlanner
+    from unimanip.motion.viz import plot_esdf_slice, plot_occupancy
+    from unimanip.robots import get_robot
+
+    frames, _ = _frames(1, width, height)
+    name, seed, obs, boxes, reach, carry = frames[0]
+    planner = MotionPlanner(RobotKinematics(get_robot("a1")))
+    occ = build_occupancy(obs.depth, obs.intrinsics.K, obs.base_T_camera,
+                          planner.config.occupancy,
+                          exclude_boxes=[*boxes, planner.gripper_box(obs.joint_positions)])
+    q_pre = planner.plan(obs.joint_positions, reach, occ).trajectory.positions[-1]
+    carry_motion = planner.plan(q_pre, carry, occ)
+    phi = compute_esdf(occ)
+    top = 0.06  # through the objects; the path above is drawn projected
+    return [plot_occupancy(occ, out_dir / "occupancy.png", carry_motion.path_m,
+                           title=f"{name} seed {seed}: M_final, the carry in red"),
+            plot_esdf_slice(phi, occ.grid, out_dir / "esdf.png", top, carry_motion.path_m,
+                            title="ESDF")]
+
+
 def hard_cases(repeats_c: int = 15, repeats_heapq: int = 3) -> list[dict]:
     """Part 2: C A* vs heapq A* on the synthetic hard cases (best-of times, same costs)."""
     from unimanip.motion.search import astar, heapq_astar
@@ -277,6 +302,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="timed calls per frame")
     ap.add_argument("--ik-targets", type=int, default=500, help="IK targets per arm (0: skip)")
     ap.add_argument("--size", default="640x480", help="wrist frame WxH")
+    ap.add_argument("--figures", type=Path, default=None,
+                    help="also write the occupancy and ESDF pictures of the first frame here")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
@@ -290,6 +317,8 @@ def main(argv=None) -> int:
         ik = [run_ik_benchmark(arm, n_targets=args.ik_targets, n_marginal=0)
               for arm in ("a1", "rm65")]
     s = summarise(real, hard, ik)
+    if args.figures is not None:
+        s["figures"] = [str(f) for f in figures(args.figures, w, h)]
     if args.json:
         s["rows"] = real["rows"]
         print(json.dumps(s, default=float))

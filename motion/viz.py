@@ -46,13 +46,23 @@ def plot_occupancy(occ: OccupancyMap, out_png: str | Path, path_m: Optional[np.n
     """3-D view of the occupied voxels (coloured by height) and the planned tcp path."""
     plt, fig = _figure()
     ax = fig.add_subplot(111, projection="3d")
-    idx = surface_voxels(occ.occupied)
-    if len(idx) > _MAX_VOXELS_DRAWN:
-        idx = idx[np.random.default_rng(0).choice(len(idx), _MAX_VOXELS_DRAWN, replace=False)]
-    pts = occ.grid.centre_of(idx) if len(idx) else np.zeros((0, 3))
-    if len(pts):
-        ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], c=pts[:, 2], cmap="viridis", s=2,
-                   marker="s", depthshade=False, linewidths=0)
+    rng = np.random.default_rng(0)
+    # Occupied because something was seen there (coloured by height) versus occupied by
+    # the unknown-space policy (grey): the picture should say which is which.
+    seen = occ.occupied & ~occ.unknown
+    assumed = occ.occupied & occ.unknown
+    for mask, style in ((assumed, dict(color="0.75", alpha=0.08, s=1)),
+                        (seen, dict(cmap="viridis", s=3))):
+        idx = surface_voxels(mask)
+        if len(idx) > _MAX_VOXELS_DRAWN:
+            idx = idx[rng.choice(len(idx), _MAX_VOXELS_DRAWN, replace=False)]
+        if not len(idx):
+            continue
+        pts = occ.grid.centre_of(idx)
+        if "cmap" in style:
+            style = dict(style, c=pts[:, 2])
+        ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], marker="s", depthshade=False,
+                   linewidths=0, **style)
     if path_m is not None and len(path_m):
         p = np.asarray(path_m)
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color="crimson", lw=2.5, label="tcp path")
@@ -66,8 +76,9 @@ def plot_occupancy(occ: OccupancyMap, out_png: str | Path, path_m: Optional[np.n
     ax.set_box_aspect(hi - lo)
     ax.set_xlabel("x (m)"); ax.set_ylabel("y (m)"); ax.set_zlabel("z (m)")
     ax.view_init(elev=35, azim=-135)
-    ax.set_title(f"{title}\n{int(occ.occupied.sum())} of {occ.grid.size} voxels at "
-                 f"{occ.grid.resolution_m * 100:.0f} cm", fontsize=9)
+    ax.set_title(f"{title}\n{int(seen.sum())} voxels seen occupied (colour), "
+                 f"{int(assumed.sum())} unseen and assumed occupied (grey), "
+                 f"{occ.grid.resolution_m * 100:.0f} cm", fontsize=8)
     return _save(plt, fig, out_png)
 
 
