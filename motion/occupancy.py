@@ -787,14 +787,19 @@ def build_occupancy(depth_m, K, base_T_cam, config: OccupancyConfig = OccupancyC
     occupied = filled | _unknown_occupied(grid, unknown, config)
     clock.lap("unknown")
 
+    return _finish(grid, occupied, initial, unknown, boxes, clock, len(points), n_in)
+
+
+def _finish(grid: VoxelGrid, occupied: np.ndarray, initial: np.ndarray, unknown: np.ndarray,
+            boxes: Sequence[ExclusionBox], clock: "_Clock", n_points: int,
+            n_in: int) -> OccupancyMap:
+    """Clear the exclusion boxes (last, never re-filled) and assemble the map."""
     excluded = None
     if boxes:
         excluded = _boxes_mask(grid, boxes)
         occupied &= ~excluded
     clock.lap("exclusions")
-
-    occ = OccupancyMap(grid, occupied, initial, unknown, clock.total(), len(points), n_in,
-                       excluded)
+    occ = OccupancyMap(grid, occupied, initial, unknown, clock.total(), n_points, n_in, excluded)
     _log_map(occ)
     return occ
 
@@ -823,13 +828,7 @@ def occupancy_from_points(points_base_m: np.ndarray,
     occupied = _close_and_fill(initial, config, clock)
     unknown = np.zeros(grid.shape, dtype=bool)
     clock.lap("unknown")
-    excluded = None
-    if boxes:
-        excluded = _boxes_mask(grid, boxes)
-        occupied &= ~excluded
-    clock.lap("exclusions")
-    occ = OccupancyMap(grid, occupied, initial, unknown, clock.total(), len(p), n_in, excluded)
-    _log_map(occ)
+    occ = _finish(grid, occupied, initial, unknown, boxes, clock, len(p), n_in)
     return occ
 
 
