@@ -34,10 +34,18 @@ class ViewPose:
 
 
 def camera_pose_looking_at(point_m: Sequence[float], height_m: float,
-                           tilt_rad: float = _TILT_RAD) -> np.ndarray:
-    """(4, 4) optical-frame pose ``height_m`` above ``point_m`` whose axis passes through it."""
+                           tilt_rad: float = _TILT_RAD, yaw_rad: Optional[float] = None
+                           ) -> np.ndarray:
+    """(4, 4) optical-frame pose ``height_m`` above ``point_m`` whose axis passes through it.
+
+    ``yaw_rad`` is the heading of image "up" about +z (0: image up = +x, away from the
+    robot); by default the radial direction from the base to the point.
+    """
     p = np.asarray(point_m, dtype=float)
-    yaw = math.atan2(p[1], p[0]) if np.hypot(p[0], p[1]) > 1e-6 else 0.0
+    if yaw_rad is not None:
+        yaw = float(yaw_rad)
+    else:
+        yaw = math.atan2(p[1], p[0]) if np.hypot(p[0], p[1]) > 1e-6 else 0.0
     radial = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     z = -math.cos(tilt_rad) * np.array([0.0, 0.0, 1.0]) + math.sin(tilt_rad) * radial
     x = np.cross(np.array([0.0, 0.0, 1.0]), radial)   # image right = robot's right
@@ -53,7 +61,8 @@ def camera_pose_looking_at(point_m: Sequence[float], height_m: float,
 def look_at(kin: RobotKinematics, point_m: Sequence[float], q_seed: Sequence[float],
             height_m: float = 0.46, min_height_m: float = 0.28, step_m: float = 0.03,
             pos_tol_m: float = 0.01, rot_tol_rad: float = 0.05,
-            n_seeds: int = 8) -> ViewPose:
+            n_seeds: int = 8, tilt_rad: float = _TILT_RAD,
+            yaw_rad: Optional[float] = None) -> ViewPose:
     """Joints putting the wrist camera above ``point_m`` (F_b) looking down at it.
 
     Tries ``height_m`` first and then lower, by ``step_m``, down to ``min_height_m``.
@@ -62,7 +71,7 @@ def look_at(kin: RobotKinematics, point_m: Sequence[float], q_seed: Sequence[flo
     frame = kin.spec.camera_frame
     h = height_m
     while h >= min_height_m - 1e-9:
-        target = camera_pose_looking_at(point_m, h)
+        target = camera_pose_looking_at(point_m, h, tilt_rad, yaw_rad)
         sol = kin.solve_ik_multi(target, q_seed, n_seeds=n_seeds, frame=frame,
                                  pos_tol_m=pos_tol_m, rot_tol_rad=rot_tol_rad)
         if sol.success:
@@ -82,3 +91,59 @@ def project(base_T_camera: np.ndarray, K: np.ndarray, point_m: Sequence[float]
         return None
     uvw = np.asarray(K) @ (pc / pc[2])
     return uvw[:2]
+
+
+def footprint_m(height_m: float, fx: float = 615.0, width_px: int = 640,
+                height_px: int = 480) -> tuple[float, float]:
+    """(across, along) size of a straight-down camera's view of the table, metres.
+
+    ``across`` is along the image x axis (the robot's left-right for the views here),
+    ``along`` along the image y axis (towards and away from the robot).
+    """
+    return height_m * width_px / fx, height_m * height_px / fx
+
+
+def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
+               region_x_m: tuple[float, float] = (0.24, 0.54),
+               region_y_m: tuple[float, float] = (-0.32, 0.32),
+               height_m: float = 0.46, margin: float = 0.05,
+               intrinsics=None) -> list[ViewPose]:
+    """Straight-down view poses whose images together cover a table region (F_b metres).
+
+    Returned far row first, each row left to right.
+
+    One wrist view from 0.46 m sees about 0.48 m across and 0.36 m along; the scenes
+    spread objects over 0.64 m across, so a single view misses some. The views look
+    straight down (image up = +x), laid left to right along y so that every point of
+    the region lies at least ``margin`` (a fraction of the image) inside some image;
+    objects seen twice are fused by the SOSG's matching. ``intrinsics`` (a
+    CameraIntrinsics) sets the footprint; the D435 colour camera's by default.
+    """
+    fx, w, h = (615.0, 640, 480) if intrinsics is None else \
+        (intrinsics.fx, intrinsics.width, intrinsics.height)
+    # The height the arm can look straight down from, tried at the region's far left
+    # corner (the hardest to reach); the number of views follows from its footprint.
+    corner = (region_x_m[1] - 0.1, region_y_m[1] - 0.1, 0.0)
+    height_m = look_at(kin, corner, q_seed, height_m=height_m, tilt_rad=0.0,
+                       yaw_rad=0.0).height_m
+    across, along = footprint_m(height_m, fx, w, h)
+    views, q = [], np.asarray(q_seed, dtype=float)
+    xs = _centres(region_x_m, along * (1.0 - 2.0 * margin))[::-1]   # far row first
+    ys = _centres(region_y_m, across * (1.0 - 2.0 * margin))[::-1]  # left to right
+    for x in xs:
+        for y in ys:
+            v = look_at(kin, (x, y, 0.0), q, height_m=height_m, min_height_m=height_m,
+                        tilt_rad=0.0, yaw_rad=0.0)
+            views.append(v)
+            q = v.q
+    return views
+
+
+def _centres(interval: tuple[float, float], usable: float) -> list[float]:
+    """Centres of the fewest windows of width ``usable`` that cover ``interval``."""
+    lo, hi = interval
+    n = max(1, int(math.ceil((hi - lo) / usable - 1e-9)))
+    if n == 1:
+        return [0.5 * (lo + hi)]
+    half = usable / 2.0
+    return list(np.linspace(lo + half, hi - half, n))

@@ -46,14 +46,23 @@ class Registry(Generic[T]):
         self._load()
         return self._origins[name]
 
-    def get(self, name: str) -> T:
-        """Build the plugin registered as ``name``."""
+    def factory(self, name: str) -> Callable[..., T]:
+        """The factory (class or function) registered as ``name``, imported but not called."""
+        self._load()
+        if name not in self._factories:
+            known = ", ".join(self.names()) or "none"
+            raise PluginError(f"unknown {self.kind} {name!r}; known {self.kind}s: {known}")
+        f = self._factories[name]
+        return getattr(f, "target", lambda: f)()
+
+    def get(self, name: str, **kwargs) -> T:
+        """Build the plugin registered as ``name`` (keyword arguments go to its factory)."""
         self._load()
         if name not in self._factories:
             known = ", ".join(self.names()) or "none"
             raise PluginError(f"unknown {self.kind} {name!r}; known {self.kind}s: {known}")
         try:
-            return self._factories[name]()
+            return self._factories[name](**kwargs)
         except PluginError:
             raise
         except Exception as exc:  # a plugin's own bug must not crash the caller
@@ -76,14 +85,17 @@ class Registry(Generic[T]):
 
 
 def _lazy(ep, kind: str) -> Callable:
-    def build():
+    def target():
         try:
-            target = ep.load()
+            return ep.load()
         except Exception as exc:
             raise PluginError(
                 f"{kind} plugin {ep.name!r} could not be imported from {ep.value}: "
                 f"{type(exc).__name__}: {exc}"
             ) from exc
-        return target()
 
+    def build(**kwargs):
+        return target()(**kwargs)
+
+    build.target = target
     return build

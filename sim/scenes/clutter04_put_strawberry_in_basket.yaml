@@ -13,8 +13,8 @@ description: 'Paper Table III, task 4: Put strawberry in basket; distractors fro
 placement:
   region:
     x:
-    - 0.2
-    - 0.58
+    - 0.24
+    - 0.54
     y:
     - -0.32
     - 0.32

@@ -13,8 +13,8 @@ description: 'Paper Table III, task 6: Put carrot in green plate; distractors fr
 placement:
   region:
     x:
-    - 0.2
-    - 0.58
+    - 0.24
+    - 0.54
     y:
     - -0.32
     - 0.32

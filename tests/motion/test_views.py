@@ -38,3 +38,24 @@ def test_a_point_out_of_reach_is_refused():
     spec = get_robot("a1")
     with pytest.raises(UnreachableError, match="outside the arm's reach"):
         look_at(RobotKinematics(spec), (1.5, 0.0, 0.0), spec.observe_q)
+
+
+@pytest.mark.parametrize("arm, region", [
+    ("a1", ((0.24, 0.54), (-0.32, 0.32))),     # the clutter scenes' placement region
+    ("rm65", ((0.20, 0.38), (-0.25, 0.25))),   # within the RM65's shorter reach
+])
+def test_scan_views_cover_the_placement_region(arm, region):
+    from unimanip.motion.views import scan_views
+
+    spec = get_robot(arm)
+    views = scan_views(RobotKinematics(spec), spec.observe_q, *region)
+    assert 1 <= len(views) <= 4
+    # Every point of the region's grid is seen (3 % from an image edge) by some view.
+    for x in np.linspace(*region[0], 8):
+        for y in np.linspace(*region[1], 13):
+            seen = False
+            for v in views:
+                assert spec.within_limits(v.q)
+                uv = project(v.base_T_camera, K, (x, y, 0.0))
+                seen |= uv is not None and 19 <= uv[0] <= 621 and 14 <= uv[1] <= 466
+            assert seen, (x, y)

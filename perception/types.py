@@ -1,0 +1,84 @@
+"""The values that cross perception's module boundaries.
+
+A detector backend turns one wrist frame and text queries into :class:`Proposal` s (a
+label, a confidence, a box and, when it can, a pixel mask). The pipeline refines each
+kept proposal into a mask, lifts it to 3-D with the depth (:class:`ObjectGeometry`,
+base frame F_b, metres) and inserts or updates a node of the Semantic-Operational State
+Graph. Perception sees only the Observation (RGB, depth, intrinsics, camera pose) and the
+text; it never imports the simulator (the ``oracle`` backend lives in ``unimanip.sim``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+from unimanip.embodiment import Observation
+
+
+@dataclass
+class Proposal:
+    """One candidate region for a query, in image coordinates of the wrist frame."""
+
+    label: str
+    """Category the backend assigns, lower case (``"orange"``, ``"plate"``)."""
+    score: float
+    """Confidence in [0, 1] that the region is ``label``."""
+    box_xyxy: np.ndarray
+    """(4,) float pixel box [x0, y0, x1, y1] (x right, y down, exclusive max)."""
+    mask: Optional[np.ndarray] = None
+    """(H, W) bool pixel mask, or None when the backend gives boxes only."""
+    query: str = ""
+    """The text query this proposal answers (empty for an unprompted scan)."""
+    backend: str = ""
+    """Name of the detector that produced it (``"classic"``, ``"oracle"``, ...)."""
+    attributes: dict = field(default_factory=dict)
+    """Backend extras: colour name, shape class, the category scores, ..."""
+
+
+@runtime_checkable
+class Detector(Protocol):
+    """An open-vocabulary detector backend (registered under ``unimanip.detectors``)."""
+
+    name: str
+    """Registry name; ``"oracle"`` marks evaluation-only ground truth."""
+    ground_truth: bool
+    """True only for the oracle: every output that used it must say so."""
+
+    def detect(self, obs: Observation, queries: Sequence[str] = ()) -> list[Proposal]:
+        """Proposals in ``obs`` for the text ``queries`` (all it can see when empty)."""
+        ...
+
+
+@dataclass
+class ObjectGeometry:
+    """An object's 3-D estimate from its masked depth, base frame F_b, metres."""
+
+    centroid_m: np.ndarray
+    """(3,) robust centre of the visible points (median of the inliers)."""
+    extents_m: np.ndarray
+    """(3,) full side lengths along ``axes`` (x = longest horizontal, z = up)."""
+    axes: np.ndarray
+    """(3, 3) columns: the object's principal horizontal axis, the other horizontal
+    axis, and base +z (a right-handed rotation)."""
+    grasp_T: np.ndarray
+    """(4, 4) top-down tcp grasp pose: approach (+z) down, fingers closing across the
+    narrow horizontal axis, at the height of the object's middle."""
+    aperture_m: float
+    """Width the fingers must close over (the narrow horizontal extent), metres."""
+    top_z_m: float
+    """Height of the highest inlier point, metres."""
+    n_points: int
+    """Inlier points used."""
+    mean_rgb: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """(3,) mean colour of the masked pixels, 0-255."""
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(4, 4) object pose: ``axes`` at ``centroid_m``."""
+        T = np.eye(4)
+        T[:3, :3] = self.axes
+        T[:3, 3] = self.centroid_m
+        return T
