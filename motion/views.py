@@ -107,7 +107,7 @@ def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
                region_x_m: tuple[float, float] = (0.24, 0.54),
                region_y_m: tuple[float, float] = (-0.32, 0.32),
                height_m: float = 0.46, margin: float = 0.05,
-               intrinsics=None) -> list[ViewPose]:
+               finger_band: float = 0.22, intrinsics=None) -> list[ViewPose]:
     """Straight-down view poses whose images together cover a table region (F_b metres).
 
     Returned far row first, each row left to right.
@@ -116,7 +116,9 @@ def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
     spread objects over 0.64 m across, so a single view misses some. The views look
     straight down (image up = +x), laid left to right along y so that every point of
     the region lies at least ``margin`` (a fraction of the image) inside some image;
-    objects seen twice are fused by the SOSG's matching. ``intrinsics`` (a
+    objects seen twice are fused by the SOSG's matching. The gripper's fingers hide the
+    bottom ``finger_band`` of each image (the side towards the robot), so a row of views
+    covers only the rest and sits that much nearer the robot. ``intrinsics`` (a
     CameraIntrinsics) sets the footprint; the D435 colour camera's by default.
     """
     fx, w, h = (615.0, 640, 480) if intrinsics is None else \
@@ -128,7 +130,9 @@ def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
                        yaw_rad=0.0).height_m
     across, along = footprint_m(height_m, fx, w, h)
     views, q = [], np.asarray(q_seed, dtype=float)
-    xs = _centres(region_x_m, along * (1.0 - 2.0 * margin))[::-1]   # far row first
+    usable_along = along * (1.0 - margin - finger_band)
+    shift = (finger_band - margin) * along / 2.0
+    xs = [x - shift for x in _centres(region_x_m, usable_along)][::-1]   # far row first
     ys = _centres(region_y_m, across * (1.0 - 2.0 * margin))[::-1]  # left to right
     for x in xs:
         for y in ys:

@@ -57,7 +57,8 @@ class ObjectGeometry:
     """An object's 3-D estimate from its masked depth, base frame F_b, metres."""
 
     centroid_m: np.ndarray
-    """(3,) robust centre of the visible points (median of the inliers)."""
+    """(3,) centre: in xy the middle of the robust footprint box, in z the middle of
+    [support, top] (a top-down view sees no bottom)."""
     extents_m: np.ndarray
     """(3,) full side lengths along ``axes`` (x = longest horizontal, z = up)."""
     axes: np.ndarray

@@ -18,6 +18,12 @@ from unimanip.perception.types import Proposal
 from unimanip.sim.embodiment import SimEmbodiment
 
 
+# The object library's geometry kinds, in the perception shape classes the SOSG uses.
+_SHAPE_CLASS = {"sphere": "sphere", "ellipsoid": "sphere", "elongated": "elongated",
+                "box": "box", "plate": "flat_disc", "bowl": "open_top_concave",
+                "basket": "open_top_concave"}
+
+
 class OracleDetector:
     """Ground-truth proposals from the segmentation of the body's last observation."""
 
@@ -51,6 +57,7 @@ class OracleDetector:
                 label=obj.spec.category, score=1.0, box_xyxy=box, mask=mask,
                 query=" ".join(queries), backend=self.name,
                 attributes={"ground_truth": True, "instance_id": instance_id,
-                            "colour": obj.spec.colour, "shape": obj.spec.shape,
+                            "colour": obj.spec.colour,
+                            "shape": _SHAPE_CLASS.get(obj.spec.shape, "unknown"),
                             "material": obj.spec.material}))
         return out

@@ -180,6 +180,54 @@ def _print_verdict(result) -> None:
 # -- robots ------------------------------------------------------------------------------
 
 
+@app.command("perceive")
+@user_errors
+def perceive(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
+             seed: int = typer.Option(0, help="Randomisation seed."),
+             query: Optional[str] = typer.Option(None, help="A referring expression to ground, "
+                                                 "e.g. 'the left plate'."),
+             backend: str = typer.Option("classic", help="Detector backend (see DETECTORS)."),
+             as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
+             out_png: Optional[Path] = typer.Option(None, "--out", help="PNG with masks and labels."),
+             size: str = typer.Option("640x480", help="Wrist camera resolution WxH.")) -> None:
+    """Scan the scene with the wrist camera and print the Semantic-Operational State Graph."""
+    from unimanip.sim.perception_run import perceive_scene
+    from unimanip.sim.scene import load_scene
+
+    sc = load_scene(scene)
+    run = perceive_scene(sc, seed=seed, backend=backend, config=_config(size))
+    res = run.result
+    grounding = res_g = None
+    if query:
+        from unimanip.perception.grounding import ground
+
+        res_g = ground(query, res.sosg)
+        grounding = res_g.to_dict()
+    if out_png is not None:
+        from unimanip.perception.viz import draw_detections
+
+        draw_detections(run.frames, res, out_png, title=f"{sc.name} (seed {seed}): {backend}")
+    if as_json:
+        print(json.dumps({"scene": sc.name, "seed": seed, "backend": res.backend,
+                          "ground_truth": res.ground_truth, "views": len(run.frames),
+                          "sosg": json.loads(res.sosg.to_json()),
+                          "query": query, "grounding": grounding,
+                          "ms_per_frame": res.timings_ms.get("total", 0.0) / max(1, len(run.frames))},
+                         default=float))
+    else:
+        if res.ground_truth:
+            out.print("[bold yellow]oracle backend: simulator ground truth, for evaluation only[/]")
+        out.print(f"[bold]{sc.name}[/] seed {seed}: {len(res.sosg)} objects from "
+                  f"{len(run.frames)} wrist views ({res.backend})")
+        out.print(res.sosg.summary_text(), highlight=False)
+        if res_g is not None:
+            out.print(f"[bold]{query!r}[/] -> {res_g.text()}", highlight=False)
+        if out_png is not None:
+            out.print(f"wrote {out_png}")
+    if res_g is not None and not res_g.found:
+        raise typer.Exit(EXIT_TASK_FAILED)
+
+
 @robots_app.command("list")
 @user_errors
 def robots_list(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:

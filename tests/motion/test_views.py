@@ -49,7 +49,7 @@ def test_scan_views_cover_the_placement_region(arm, region):
 
     spec = get_robot(arm)
     views = scan_views(RobotKinematics(spec), spec.observe_q, *region)
-    assert 1 <= len(views) <= 4
+    assert 1 <= len(views) <= 6
     # Every point of the region's grid is seen (3 % from an image edge) by some view.
     for x in np.linspace(*region[0], 8):
         for y in np.linspace(*region[1], 13):
@@ -57,5 +57,6 @@ def test_scan_views_cover_the_placement_region(arm, region):
             for v in views:
                 assert spec.within_limits(v.q)
                 uv = project(v.base_T_camera, K, (x, y, 0.0))
-                seen |= uv is not None and 19 <= uv[0] <= 621 and 14 <= uv[1] <= 466
+                # (the bottom fifth of the image is the gripper's fingers)
+                seen |= uv is not None and 19 <= uv[0] <= 621 and 14 <= uv[1] <= 0.8 * 480
             assert seen, (x, y)

@@ -1,0 +1,285 @@
+"""The perception pipeline: wrist frames -> proposals -> masks -> 3-D -> SOSG nodes.
+
+The paper's hierarchical open-vocabulary pipeline (section IV-A.2):
+
+1. *coarse retrieval*: the detector proposes regions for the text queries; proposals
+   scoring at least the confidence threshold tau_d are kept;
+2. *fine refinement*: each kept proposal gets a pixel mask (the backend's own, or, for
+   box-only backends, the depth-segmented object that fills most of the box);
+3. *3-D*: the masked depth becomes points in the base frame, and those give a robust
+   centroid, extents, principal axes, a top-down grasp pose and its aperture
+   (:mod:`unimanip.perception.geometry`);
+4. *SOSG*: the estimate is inserted, or updates the node of the same category nearby
+   (episodic history kept).
+
+Several frames (the scan views) fold into one graph. An object cut by an image border
+is still inserted, but it does not overwrite a node an earlier, uncut view estimated.
+
+Grounding a referring expression ("the left plate", "the bowl next to the banana") on the
+graph is :meth:`Perception.ground`: one node, or an ambiguity or absence that says what
+was seen, never a guess.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Optional, Sequence, Union
+
+import numpy as np
+
+from unimanip.embodiment import Observation
+from unimanip.errors import ConfigError
+from unimanip.memory.sosg import SOSG, Physical, Role
+from unimanip.perception.geometry import masked_points, object_geometry
+from unimanip.perception.types import Detector, ObjectGeometry, Proposal
+
+log = logging.getLogger(__name__)
+
+_TRUNCATED = ":truncated"
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Thresholds of the pipeline."""
+
+    score_threshold: float = 0.3
+    """tau_d: proposals scoring below this are not kept (reported as rejected)."""
+    min_points: int = 30
+    """A mask with fewer valid depth points than this gives no 3-D estimate."""
+    border_px: int = 2
+    """A mask this close to the image border is *truncated* (the object runs out of view)."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.score_threshold <= 1.0:
+            raise ConfigError(f"score_threshold (tau_d) must be in [0, 1]; got {self.score_threshold}")
+
+
+@dataclass
+class Detection:
+    """One kept proposal and what it became."""
+
+    proposal: Proposal
+    geometry: ObjectGeometry
+    node_id: str
+    created: bool
+    """A new node (True) or an update of a known one."""
+    truncated: bool
+    """The mask touches the image border: the estimate covers only what was in view."""
+
+
+@dataclass
+class PerceptionResult:
+    sosg: SOSG
+    detections: list[Detection] = field(default_factory=list)
+    rejected: list[Proposal] = field(default_factory=list)
+    """Proposals below tau_d or with too little depth, with the reason in attributes."""
+    backend: str = ""
+    ground_truth: bool = False
+    """True when the oracle backend (simulator segmentation) made the proposals."""
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+
+class Perception:
+    """A detector backend plus the pipeline that turns its proposals into SOSG nodes."""
+
+    def __init__(self, detector: Union[Detector, str] = "classic",
+                 config: Optional[PerceptionConfig] = None, **detector_kwargs) -> None:
+        if isinstance(detector, str):
+            from unimanip.perception.registry import get_detector
+
+            detector = get_detector(detector, **detector_kwargs)
+        self.detector = detector
+        self.config = config or PerceptionConfig()
+
+    @property
+    def ground_truth(self) -> bool:
+        return bool(getattr(self.detector, "ground_truth", False))
+
+    def perceive(self, obs: Observation | Sequence[Observation], queries: Sequence[str] = (),
+                 sosg: Optional[SOSG] = None) -> PerceptionResult:
+        """Fold one frame (or several, in order) into ``sosg`` (a new graph if None)."""
+        frames = [obs] if isinstance(obs, Observation) else list(obs)
+        graph = sosg if sosg is not None else SOSG()
+        result = PerceptionResult(graph, backend=self.detector.name,
+                                  ground_truth=self.ground_truth)
+        t_all = time.perf_counter()
+        for i, frame in enumerate(frames):
+            self._one(frame, queries, result, i)
+        graph.relations_from_geometry(frames[-1].stamp_s if frames else 0.0)
+        result.timings_ms["total"] = (time.perf_counter() - t_all) * 1e3
+        return result
+
+    def _one(self, obs: Observation, queries: Sequence[str], result: PerceptionResult,
+             frame: int = 0) -> None:
+        cfg = self.config
+        t = time.perf_counter()
+        proposals = self.detector.detect(obs, queries)
+        _add(result.timings_ms, "detect", t)
+        t = time.perf_counter()
+        for prop in proposals:
+            prop.attributes["frame"] = frame
+            if prop.score < cfg.score_threshold:
+                prop.attributes["rejected"] = f"score {prop.score:.2f} below tau_d {cfg.score_threshold}"
+                result.rejected.append(prop)
+                continue
+            mask = prop.mask if prop.mask is not None else self._refine(obs, prop)
+            if mask is None:
+                prop.attributes["rejected"] = "no object mask inside the box"
+                result.rejected.append(prop)
+                continue
+            geom = prop.attributes.get("geometry")
+            if not isinstance(geom, ObjectGeometry):
+                points, rgb = masked_points(obs, mask)
+                if len(points) < cfg.min_points:
+                    prop.attributes["rejected"] = f"only {len(points)} depth points in the mask"
+                    result.rejected.append(prop)
+                    continue
+                geom = object_geometry(points, rgb)
+            truncated = _touches_border(mask, cfg.border_px)
+            if truncated and self._round(prop):
+                geom = _complete_round(obs, mask, geom, cfg.border_px)
+            node_id, created = self._fold(result.sosg, prop, geom, truncated, obs.stamp_s)
+            result.detections.append(Detection(prop, geom, node_id, created, truncated))
+        _add(result.timings_ms, "lift_and_fold", t)
+
+    def _fold(self, sosg: SOSG, prop: Proposal, geom: ObjectGeometry, truncated: bool,
+              stamp_s: float) -> tuple[str, bool]:
+        source = prop.backend + (_TRUNCATED if truncated else "")
+        # An object cut by the image border shows only part of its shape, so its label
+        # and its centre are less trustworthy than a whole view's. The node this
+        # observation is of (its *twin*) is updated only by a better view: a whole view
+        # replaces a cut one (whatever the labels: a cut-off orange can look like a
+        # carrot), a cut view replaces a cut one only if it shows more of the object,
+        # and never a whole one.
+        radius = None
+        twin = _twin(sosg, geom)
+        if twin is not None:
+            twin_cut = _cut(twin)
+            if truncated and (not twin_cut or _span(geom.extents_m) <= _span(twin.kinematic.extents_m)):
+                return twin.id, False
+            if twin.category != prop.label:
+                if twin_cut:
+                    log.debug("%s (seen cut off) replaced by a better view of a %s", twin.id, prop.label)
+                    sosg.remove_node(twin.id)
+            else:  # the same object, better seen: keep its id
+                radius = float(np.linalg.norm(twin.position_m - geom.centroid_m)) + 1e-6
+        attrs = prop.attributes
+        colour = attrs.get("colour", "")
+        physical = Physical(colour=colour, rgb=np.asarray(attrs.get("rgb", geom.mean_rgb), float),
+                            shape=attrs.get("shape", "unknown"),
+                            material=attrs.get("material", ""))
+        role = attrs.get("role") or _default_role(prop.label)
+        context = prop.query or f"{colour} {prop.label}".strip()
+        node, created = sosg.upsert(
+            prop.label, geom.pose, geom.extents_m, stamp_s, source, confidence=prop.score,
+            role=role, context=context, aperture_m=geom.aperture_m, grasp_T=geom.grasp_T,
+            physical=physical, ground_truth=bool(attrs.get("ground_truth", False)),
+            radius_m=radius)
+        return node.id, created
+
+    @staticmethod
+    def _round(prop: Proposal) -> bool:
+        """Round objects (plates, bowls) whose visible rim fixes their centre when cut."""
+        if prop.attributes.get("shape") not in ("flat_disc", "open_top_concave"):
+            return False
+        try:
+            from unimanip.perception.lexicon import default_lexicon
+
+            return "round" in default_lexicon().get(prop.label).description.lower() or \
+                prop.label in ("plate", "bowl")
+        except Exception:
+            return prop.label in ("plate", "bowl")
+
+    def _refine(self, obs: Observation, prop: Proposal) -> Optional[np.ndarray]:
+        """A mask for a box-only proposal: the depth-segmented object filling most of the box."""
+        from unimanip.perception.segmentation import segment_objects
+
+        x0, y0, x1, y1 = (int(round(v)) for v in prop.box_xyxy)
+        best, best_overlap = None, 0.0
+        for cand in segment_objects(obs):
+            inside = cand.mask[max(y0, 0):max(y1, 0), max(x0, 0):max(x1, 0)].sum()
+            overlap = inside / max(1, cand.mask.sum())
+            if overlap > best_overlap:
+                best, best_overlap = cand.mask, overlap
+        return best if best_overlap >= 0.5 else None
+
+    # --- grounding -----------------------------------------------------------------
+
+    def ground(self, text: str, sosg: SOSG):
+        """Resolve a referring expression on the graph (see :mod:`unimanip.perception.query`)."""
+        from unimanip.perception.grounding import ground
+
+        return ground(text, sosg)
+
+
+def _default_role(category: str) -> Role:
+    try:
+        from unimanip.perception.lexicon import default_lexicon
+
+        entry = default_lexicon().get(category)
+        return Role(entry.role)
+    except Exception:  # an unknown category is something to pick up
+        return Role.MANIPULATABLE
+
+
+def _complete_round(obs: Observation, mask: np.ndarray, geom: ObjectGeometry,
+                    border_px: int) -> ObjectGeometry:
+    """A cut-off round object's centre and diameter from a circle through its visible rim."""
+    from dataclasses import replace
+
+    from unimanip.perception.geometry import fit_circle_xy, outline_points
+
+    rim = outline_points(obs, mask, border_px)
+    if len(rim) < 12:
+        return geom
+    c, r, rms = fit_circle_xy(rim[:, :2])
+    seen = float(max(geom.extents_m[0], geom.extents_m[1]))
+    # Only a plausible circle: a good fit, at least as big as what was seen, not absurd.
+    if not (rms < 0.005 and seen - 0.01 <= 2 * r <= 2.5 * seen and r < 0.3):
+        return geom
+    centroid = geom.centroid_m.copy()
+    shift = c - centroid[:2]
+    centroid[:2] = c
+    extents = geom.extents_m.copy()
+    extents[0] = extents[1] = 2 * r
+    grasp = geom.grasp_T.copy()
+    grasp[:2, 3] += shift
+    return replace(geom, centroid_m=centroid, extents_m=extents, grasp_T=grasp,
+                   aperture_m=2 * r)
+
+
+def _span(extents_m) -> float:
+    """Largest horizontal extent, metres."""
+    return float(max(extents_m[0], extents_m[1]))
+
+
+def _twin(sosg: SOSG, geom: ObjectGeometry):
+    """The present node that is probably the same object as ``geom``, or None.
+
+    Near enough (centres within half the larger footprint, 3 cm at least) and of a
+    similar size (the smaller footprint at least half the larger): an orange lying in a
+    plate is inside the plate's footprint but is not the plate.
+    """
+    best, best_d = None, np.inf
+    span = _span(geom.extents_m)
+    for n in sosg.nodes():
+        other = _span(n.kinematic.extents_m)
+        d = float(np.linalg.norm(n.position_m[:2] - geom.centroid_m[:2]))
+        if d <= max(0.03, 0.5 * max(span, other)) and min(span, other) >= 0.5 * max(span, other) \
+                and d < best_d:
+            best, best_d = n, d
+    return best
+
+
+def _cut(node) -> bool:
+    return node.history[-1].source.endswith(_TRUNCATED)
+
+
+def _touches_border(mask: np.ndarray, px: int) -> bool:
+    return bool(mask[:px].any() or mask[-px:].any() or mask[:, :px].any() or mask[:, -px:].any())
+
+
+def _add(timings: dict[str, float], key: str, t0: float) -> None:
+    timings[key] = timings.get(key, 0.0) + (time.perf_counter() - t0) * 1e3

@@ -1,0 +1,771 @@
+"""Referring expressions: parse "the bowl next to the banana" and find the object meant.
+
+:func:`parse_query` turns free text into a typed :class:`Query` (noun, colour, size, and
+an optional :class:`Spatial` qualifier whose anchor is itself a query);
+:func:`resolve` picks the object a query means among what perception has seen
+(:class:`Seen` records) and answers with a :class:`Match`, an :class:`Ambiguous` (two or
+more fit equally well, with a question to ask) or a :class:`NotFound` (with what was
+seen instead).
+
+Frames and words. Positions are in the robot base frame F_b, metres: +x points forward,
+away from the robot; +y points to the robot's LEFT; +z up. Directions are meant from
+the robot's (and its camera's) point of view, facing +x:
+
+* "left" / "leftmost" = larger y, "right" / "rightmost" = smaller y;
+* "in front of X" = between the robot and X (smaller x than X), "behind X" = larger x;
+* "nearest" / "closest" (with no anchor, or "to the robot / you / me") = smallest
+  horizontal distance from the base origin, "farthest" the largest; "front" means
+  nearest and "back" farthest;
+* "middle" = the median in y (left to right);
+* "in" / "on" X = inside X's horizontal footprint and higher than X's centre;
+  "under" X = X is in or on it;
+* "next to" / "beside" / "near" X = within 0.15 m of X's rim.
+
+Ordinals count along the named direction ("the second apple from the left"); an ordinal
+with no direction counts from the left.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Literal, Optional, Sequence, Union
+
+import numpy as np
+
+from unimanip.errors import UniManipError
+from unimanip.perception.lexicon import Lexicon, default_lexicon
+
+Relation = Literal[
+    "left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under",
+    "leftmost", "rightmost", "middle", "nearest", "farthest",
+]
+"""Spatial relations. The first eight relate the object to an anchor; the last five
+order the candidates (``nearest`` / ``farthest`` to an anchor, or to the robot when
+there is none)."""
+
+BINARY_RELATIONS = ("left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under")
+SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest")
+
+Size = Literal["big", "small"]
+
+
+class QueryError(UniManipError):
+    """A referring expression could not be parsed (empty, or no object named)."""
+
+
+# --------------------------------------------------------------------------- values
+
+
+@dataclass(frozen=True)
+class Spatial:
+    """Where the object is, relative to an anchor or among its peers."""
+
+    relation: Relation
+    """One of :data:`BINARY_RELATIONS` or :data:`SUPERLATIVES`."""
+    anchor: Optional["Query"] = None
+    """The other object; None for a superlative measured from the robot (or, for
+    leftmost/rightmost/middle, among the candidates)."""
+    rank: int = 1
+    """1-based position in the superlative's order ("second from the left" = 2)."""
+
+    def describe(self) -> str:
+        """Canonical English for the qualifier."""
+        words = {
+            "left_of": "left of", "right_of": "right of", "in_front_of": "in front of",
+            "behind": "behind", "next_to": "next to", "in": "in", "on": "on", "under": "under",
+        }
+        if self.relation in words:
+            return f"{words[self.relation]} the {self.anchor.describe() if self.anchor else '?'}"
+        nth = "" if self.rank == 1 else f"{_ORDINAL_WORDS[self.rank - 1]} "
+        if self.relation in ("leftmost", "rightmost"):
+            return f"{nth}from the {'left' if self.relation == 'leftmost' else 'right'}"
+        if self.relation == "middle":
+            return "in the middle"
+        base, prep = ("nearest", "to") if self.relation == "nearest" else ("farthest", "from")
+        what = self.anchor.describe() if self.anchor else "robot"
+        return f"{nth}{base} {prep} the {what}"
+
+
+@dataclass(frozen=True)
+class Query:
+    """A parsed referring expression."""
+
+    noun: str
+    """The object noun as said ("plate", "cherry tomato"); "" for any object ("the red
+    one"). Mapped to a category by :meth:`Lexicon.resolve_noun` when resolving."""
+    colour: Optional[str] = None
+    """Colour name as the detector reports it (aliases normalised: "gray" -> "grey")."""
+    size: Optional[Size] = None
+    """"big" or "small": the biggest or smallest of the candidates."""
+    spatial: Optional[Spatial] = None
+    """Spatial qualifier, if any."""
+    text: str = field(default="", compare=False)
+    """The text it was parsed from."""
+
+    def describe(self) -> str:
+        """Canonical English ("big yellow plate left of the bowl")."""
+        parts = [p for p in (self.size, self.colour, self.noun or "object") if p]
+        s = " ".join(parts)
+        if self.spatial is not None:
+            s += " " + self.spatial.describe()
+        return s
+
+
+@dataclass(eq=False)
+class Seen:
+    """One object perception has seen (an SOSG node's summary), base frame F_b."""
+
+    id: str
+    """Node id, used in answers ("yellow_plate", "obj_3")."""
+    category: str
+    """Category label (a lexicon category)."""
+    category_confidence: float = 1.0
+    """Confidence in [0, 1] of the label."""
+    colour: Optional[str] = None
+    """Colour name, or None when unknown."""
+    position_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """(3,) centre, metres, F_b (+x forward, +y left, +z up)."""
+    extents_m: np.ndarray = field(default_factory=lambda: np.full(3, 0.05))
+    """(3,) full sizes: longest horizontal, narrow horizontal, height, metres."""
+
+    def __post_init__(self) -> None:
+        self.position_m = np.asarray(self.position_m, dtype=float).reshape(3)
+        self.extents_m = np.asarray(self.extents_m, dtype=float).reshape(3)
+        self.category_confidence = float(self.category_confidence)
+
+    @property
+    def xy(self) -> np.ndarray:
+        """(2,) horizontal position, metres."""
+        return self.position_m[:2]
+
+    @property
+    def radius_m(self) -> float:
+        """Half the longest horizontal extent, metres."""
+        return float(max(self.extents_m[0], self.extents_m[1]) / 2)
+
+    @property
+    def volume_m3(self) -> float:
+        """Bounding-box volume, cubic metres (the size compared by "big" / "small")."""
+        return float(np.prod(self.extents_m))
+
+    def where(self) -> str:
+        """``"id at (x, y)"`` with metres to 2 decimals."""
+        return f"{self.id} at ({self.position_m[0]:.2f}, {self.position_m[1]:.2f})"
+
+
+class Resolution:
+    """What :func:`resolve` found: a :class:`Match`, :class:`Ambiguous` or :class:`NotFound`."""
+
+    ok: bool = False
+
+    @property
+    def message(self) -> str:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+
+@dataclass(eq=False)
+class Match(Resolution):
+    """The one object the query means."""
+
+    seen: Seen
+    """The object."""
+    score: float
+    """In [0, 1]: label confidence x noun confidence x colour fit x relation fit."""
+    reason: str
+    """Why this one ("the leftmost of 2 plates")."""
+    ok: bool = True
+
+    @property
+    def message(self) -> str:
+        return f"{self.seen.id}: {self.reason}"
+
+
+@dataclass(eq=False)
+class Ambiguous(Resolution):
+    """Two or more objects fit equally well."""
+
+    candidates: list[Seen]
+    """The tied objects, left to right (decreasing y)."""
+    why: str
+    """What is ambiguous and what to say to settle it."""
+    ok: bool = False
+
+    @property
+    def message(self) -> str:
+        return self.why
+
+
+@dataclass(eq=False)
+class NotFound(Resolution):
+    """Nothing seen fits the query."""
+
+    seen: list[Seen]
+    """Everything that was looked through."""
+    why: str
+    """What is missing, and what was seen instead."""
+    ok: bool = False
+
+    @property
+    def message(self) -> str:
+        return self.why
+
+
+# --------------------------------------------------------------------------- parsing
+
+_DETERMINERS = {"the", "a", "an", "that", "this", "these", "those", "some", "any", "my",
+                "your", "its", "please"}
+_WILDCARD_NOUNS = {"one", "ones", "thing", "things", "object", "objects", "item", "items"}
+_ORDINAL_WORDS = ["first", "second", "third", "fourth", "fifth", "sixth", "seventh",
+                  "eighth", "ninth", "tenth"]
+_ORDINALS = {w: i + 1 for i, w in enumerate(_ORDINAL_WORDS)}
+_ORDINALS.update({f"{i}{s}": i for i, s in [(1, "st"), (2, "nd"), (3, "rd")]
+                  + [(k, "th") for k in range(4, 11)]})
+_BIG = {"big", "bigger", "biggest", "large", "larger", "largest", "huge", "giant", "great"}
+_SMALL = {"small", "smaller", "smallest", "little", "tiny", "mini", "miniature"}
+_PRE_SPATIAL = {
+    "left": "leftmost", "leftmost": "leftmost", "left-most": "leftmost", "left-hand": "leftmost",
+    "right": "rightmost", "rightmost": "rightmost", "right-most": "rightmost",
+    "right-hand": "rightmost",
+    "middle": "middle", "center": "middle", "centre": "middle", "central": "middle",
+    "nearest": "nearest", "closest": "nearest", "front": "nearest",
+    "farthest": "farthest", "furthest": "farthest", "back": "farthest", "rear": "farthest",
+    "far": "farthest",
+}
+_ROBOT_WORDS = {"robot", "you", "me", "us", "camera", "arm", "gripper", "base", "yourself"}
+_FILLERS = re.compile(
+    r"\b(?:that|which|who)\s+(?:is|are|sits|lies|stands)\b|\b(?:that|which)'s\b"
+    r"|\b(?:sitting|lying|located|placed|standing|resting|kept|lies|sits)\b"
+)
+
+# Post-nominal qualifiers, most specific first; the earliest match in the text wins
+# (at the same position, the first listed). Group "d" is a direction word when present.
+_L_R = r"(?P<d>left|right)"
+_PATTERNS: list[tuple[re.Pattern, str]] = [(re.compile(p), rel) for p, rel in [
+    (rf"\b(?:on|to|at)\s+(?:the\s+)?{_L_R}(?:\s+hand)?(?:\s+side)?\s+of\b", "dir_of"),
+    (rf"\b{_L_R}\s+of\b", "dir_of"),
+    (r"\bin\s+front\s+of\b", "in_front_of"),
+    (r"\b(?:behind|in\s+back\s+of|at\s+the\s+back\s+of|beyond)\b", "behind"),
+    (r"\b(?:closest|nearest)\s+(?:to|from)\b", "nearest"),
+    (r"\b(?:farthest|furthest)\s+(?:from|to)\b|\b(?:far\s+away|far|away)\s+from\b", "farthest"),
+    (r"\b(?:next\s+to|beside|besides|alongside|adjacent\s+to|close\s+to|near\s+to|near"
+     r"|nearby|by)\b", "next_to"),
+    (rf"\b(?:on|at|to|from|in)\s+the\s+(?:far\s+)?{_L_R}(?:\s+hand)?(?:\s+side)?\b", "dir_most"),
+    (r"\b(?:in|at)\s+the\s+(?:middle|centre|center)\b", "middle"),
+    (r"\b(?:in|at)\s+(?:the\s+)?front\b(?!\s+of)", "front"),
+    (r"\b(?:in|at)\s+the\s+(?:back|rear)\b", "back"),
+    (r"\b(?:inside\s+of|inside|within|into|in)\b", "in"),
+    (r"\b(?:on\s+top\s+of|on\s+to|onto|upon|atop|on)\b", "on"),
+    (r"\b(?:under|underneath|below|beneath)\b", "under"),
+    (r"\b(?:to|from)\b", "anchor"),
+]]
+
+
+def _clean(text: str) -> str:
+    t = str(text).lower().replace("_", " ")
+    t = re.sub(r"'s\b", "", t)
+    t = re.sub(r"[^\w\s-]", " ", t)
+    t = _FILLERS.sub(" ", t)
+    return " ".join(t.split())
+
+
+def parse_query(text: str, lexicon: Optional[Lexicon] = None) -> Query:
+    """Parse a referring expression into a :class:`Query`.
+
+    Handles determiners, colours (with aliases such as "light blue"), size words
+    ("big", "smallest"), ordinals, pre-nominal positions ("the left plate", "the
+    closest cube"), and post-nominal qualifiers ("on the left", "next to the banana",
+    "in the yellow plate", "closest to the robot", "second from the right"). An anchor
+    is parsed recursively ("the orange in the plate next to the bowl"). Raises
+    :class:`QueryError` for empty text or text that names no object.
+    """
+    lex = lexicon or default_lexicon()
+    cleaned = _clean(text)
+    if not cleaned:
+        raise QueryError(f"empty referring expression {text!r}: name an object, "
+                         "e.g. 'the red cube'")
+    return _parse(cleaned, lex, original=str(text))
+
+
+def _parse(t: str, lex: Lexicon, original: str) -> Query:
+    found = None
+    for pat, rel in _PATTERNS:
+        for m in pat.finditer(t):
+            if m.start() == 0:
+                continue  # a qualifier needs something before it to qualify
+            if found is None or m.start() < found[0].start():
+                found = (m, rel)
+            break
+    head_text, rest = (t, "") if found is None else (t[:found[0].start()], t[found[0].end():])
+    head = _parse_head(head_text.split(), lex, original)
+    spatial_pre, rank = head.pop("spatial"), head.pop("rank")
+    spatial: Optional[Spatial] = None
+    if found is not None:
+        m, rel = found
+        rest = rest.strip()
+        d = m.groupdict().get("d")
+        if rel == "dir_of":
+            spatial = Spatial("left_of" if d == "left" else "right_of",
+                              _anchor(rest, lex, original, m))
+        elif rel in ("in_front_of", "behind", "next_to", "in", "on", "under"):
+            spatial = Spatial(rel, _anchor(rest, lex, original, m))
+        elif rel in ("nearest", "farthest"):
+            spatial = Spatial(rel, _anchor(rest, lex, original, m, robot_ok=True), rank)
+        elif rel == "anchor":
+            if spatial_pre not in ("nearest", "farthest"):
+                raise QueryError(f"cannot parse {original!r}: '{m.group(0)} {rest}' qualifies "
+                                 f"nothing (try 'closest to ...' or 'next to ...')")
+            spatial = Spatial(spatial_pre, _anchor(rest, lex, original, m, robot_ok=True), rank)
+            spatial_pre = None
+        else:
+            if rest:
+                raise QueryError(f"cannot parse {original!r}: unexpected words after "
+                                 f"'{m.group(0)}': {rest!r}")
+            relation = {"dir_most": "leftmost" if d == "left" else "rightmost", "middle": "middle",
+                        "front": "nearest", "back": "farthest"}[rel]
+            spatial = Spatial(relation, None, rank)
+        if spatial_pre is not None and spatial is not None and spatial_pre != spatial.relation:
+            raise QueryError(f"cannot parse {original!r}: two positions given "
+                             f"({spatial_pre} and {spatial.relation}); say one")
+    elif spatial_pre is not None:
+        spatial = Spatial(spatial_pre, None, rank)
+    elif rank != 1:
+        spatial = Spatial("leftmost", None, rank)  # "the second apple": count from the left
+    return Query(noun=head["noun"], colour=head["colour"], size=head["size"], spatial=spatial,
+                 text=original)
+
+
+def _anchor(rest: str, lex: Lexicon, original: str, m: re.Match,
+            robot_ok: bool = False) -> Optional[Query]:
+    words = [w for w in rest.split() if w not in _DETERMINERS]
+    if robot_ok and (not words or (len(words) == 1 and words[0] in _ROBOT_WORDS)):
+        return None
+    if not words:
+        raise QueryError(f"cannot parse {original!r}: '{m.group(0)}' what? name the other object")
+    if words[0] in _ROBOT_WORDS and len(words) == 1:
+        raise QueryError(f"cannot parse {original!r}: '{m.group(0)} {rest}' needs an object")
+    return _parse(rest, lex, original)
+
+
+def _parse_head(tokens: list[str], lex: Lexicon, original: str) -> dict:
+    colour = size = spatial = None
+    rank = 1
+    nouns: list[str] = []
+    colour_tokens: list[str] = []
+    i = 0
+    while i < len(tokens):
+        w = tokens[i]
+        two = " ".join(tokens[i:i + 2])
+        if len(tokens) - i >= 2 and two in lex.colour_aliases:
+            colour = lex.colour_aliases[two]
+            colour_tokens.append(two)
+            i += 2
+            continue
+        if w in _DETERMINERS:
+            pass
+        elif w in _ORDINALS:
+            rank = _ORDINALS[w]
+        elif w in _BIG:
+            size = "big"
+        elif w in _SMALL:
+            size = "small"
+        elif w in _PRE_SPATIAL and not nouns:
+            spatial = _PRE_SPATIAL[w]
+        elif lex.normalise_colour(w) and not nouns:
+            colour = lex.normalise_colour(w)
+            colour_tokens.append(w)
+        elif w in ("most",):
+            pass
+        else:
+            nouns.append(w)
+        i += 1
+    noun = " ".join(nouns)
+    if noun in _WILDCARD_NOUNS:
+        noun = ""
+    if not nouns and colour_tokens:
+        # "the orange": a lone colour word that names a category is the noun.
+        last = colour_tokens[-1]
+        if lex.resolve_noun(last, use_embedder=False).matched:
+            noun = last
+            colour_tokens.pop()
+            colour = lex.normalise_colour(colour_tokens[-1]) if colour_tokens else None
+    if not noun and colour is None and size is None and spatial is None:
+        raise QueryError(f"cannot parse {original!r}: no object named "
+                         f"(say what it is, e.g. 'the plate' or 'the red one')")
+    return {"noun": noun, "colour": colour, "size": size, "spatial": spatial, "rank": rank}
+
+
+# --------------------------------------------------------------------------- resolving
+
+_NUMBER_WORDS = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight",
+                 "nine", "ten"]
+_TIE_M = 0.03
+"""Two candidates closer than this along a superlative's axis are a tie, metres."""
+_NEXT_TO_GAP_M = 0.15
+"""Largest rim-to-rim gap still "next to", metres."""
+_DIRECTION_MIN_M = 0.02
+"""Smallest offset along the axis that counts as left/right/front/behind, metres."""
+_SCORE_TIE = 0.75
+"""A runner-up scoring at least this fraction of the best is a tie."""
+_SIZE_TIE = 0.15
+"""Volumes within this fraction of each other are a tie for big/small."""
+
+
+def _plural(noun: str) -> str:
+    if re.search(r"(s|x|z|ch|sh|o)$", noun):
+        return noun + "es"
+    if re.search(r"[^aeiou]y$", noun):
+        return noun[:-1] + "ies"
+    return noun + "s"
+
+
+def _seen_list(cands: Sequence[Seen]) -> str:
+    return ", ".join(c.id for c in cands) if cands else "nothing"
+
+
+def _left_to_right(cands: Sequence[Seen]) -> list[Seen]:
+    return sorted(cands, key=lambda c: -c.position_m[1])
+
+
+def resolve(
+    query: Union[Query, str],
+    candidates: Sequence[Seen],
+    lexicon: Optional[Lexicon] = None,
+    use_embedder: bool = True,
+) -> Resolution:
+    """The object among ``candidates`` that ``query`` means.
+
+    Candidates of the query's category (its noun through the lexicon; the embedder's
+    alternatives when nothing of the best category is seen) are filtered by colour
+    (exact, else a close colour such as azure for blue), then by the spatial
+    qualifier and size; see the module docstring for what each word means in F_b.
+    Returns :class:`Match` with a score in [0, 1] and the reason, :class:`Ambiguous`
+    when two or more fit equally well (with what to say to settle it), or
+    :class:`NotFound` listing what was seen.
+    """
+    lex = lexicon or default_lexicon()
+    q = parse_query(query, lex) if isinstance(query, str) else query
+    cands = list(candidates)
+    return _Resolver(lex, use_embedder).resolve(q, cands)
+
+
+@dataclass
+class _Pool:
+    items: list[Seen]
+    scores: dict[int, float]
+    noun: str           # "plate" (a category) or "object"
+    noun_conf: float
+    notes: list[str]
+    adj: str = ""       # "big yellow"
+    qual: str = ""      # "next to the banana"
+
+    def score(self, c: Seen) -> float:
+        return self.scores[id(c)]
+
+    @property
+    def label(self) -> str:
+        """"big yellow plate next to the banana"."""
+        return " ".join(p for p in (self.adj, self.noun, self.qual) if p)
+
+    def count(self, n: int) -> str:
+        """"two yellow plates next to the banana"."""
+        word = _NUMBER_WORDS[n] if n < len(_NUMBER_WORDS) else str(n)
+        noun = self.noun if n == 1 else _plural(self.noun)
+        return " ".join(p for p in (word, self.adj, noun, self.qual) if p)
+
+    def plural(self) -> str:
+        """"yellow plates"."""
+        return " ".join(p for p in (self.adj, _plural(self.noun)) if p)
+
+    def but(self, **kw) -> "_Pool":
+        d = dict(self.__dict__)
+        d.update(kw)
+        return _Pool(**d)
+
+
+class _Resolver:
+    def __init__(self, lex: Lexicon, use_embedder: bool) -> None:
+        self.lex = lex
+        self.use_embedder = use_embedder
+
+    # -- entry
+    def resolve(self, q: Query, cands: list[Seen], exclude: Sequence[Seen] = ()) -> Resolution:
+        pool = self._pool(q, cands, exclude)
+        if not isinstance(pool, _Pool):
+            return pool
+        if q.spatial is not None and q.spatial.relation in BINARY_RELATIONS:
+            pool = self._relate(q, pool, cands)
+            if not isinstance(pool, _Pool):
+                return pool
+        if q.size is not None:
+            pool = self._size(q, pool)
+            if not isinstance(pool, _Pool):
+                return pool
+        if q.spatial is not None and q.spatial.relation in SUPERLATIVES:
+            return self._superlative(q, pool, cands)
+        return self._single(q, pool)
+
+    # -- category and colour
+    def _pool(self, q: Query, cands: list[Seen],
+              exclude: Sequence[Seen]) -> Union[_Pool, Resolution]:
+        excluded = {id(c) for c in exclude}
+        others = [c for c in cands if id(c) not in excluded]
+        notes: list[str] = []
+        if q.noun:
+            m = self.lex.resolve_noun(q.noun, use_embedder=self.use_embedder)
+            if not m.matched:
+                return NotFound(cands, f"{q.noun!r} is not a kind of object I know; "
+                                       f"seen: {_seen_list(cands)}")
+            cat, conf = m.category, m.confidence
+            # Only the best category is searched: the embedder's runners-up are too often
+            # wrong to act on ("tangerine" must not become the banana); they are named.
+            items = [c for c in others if c.category == cat]
+            read = f"'{q.noun}' read as {cat}" if m.how == "embedding" else ""
+            if not items:
+                also = ""
+                if m.alternatives:
+                    also = "; also close: " + ", ".join(a for a, _ in m.alternatives)
+                what = q.noun if not read else f"{q.noun} ({read}{also})"
+                return NotFound(cands, f"no {what} among: {_seen_list(cands)}")
+            if read:
+                notes.append(f"{read}, confidence {conf:.2f}")
+            label = cat
+        else:
+            items, conf, label = list(others), 1.0, "object"
+            if not items:
+                return NotFound(cands, f"nothing seen{' else' if excluded else ''}: "
+                                       f"{_seen_list(cands)}")
+        scores = {id(c): c.category_confidence * conf for c in items}
+        # A clearly better label beats a doubtful one of the same category.
+        best = max(c.category_confidence for c in items)
+        items = [c for c in items if c.category_confidence >= 0.5 * best]
+        if q.colour is not None:
+            sims = {id(c): self.lex.colour_similarity(q.colour, c.colour) for c in items}
+            exact = [c for c in items if sims[id(c)] >= 1.0]
+            near = [c for c in items if 0.45 <= sims[id(c)] < 1.0]
+            if exact:
+                items = exact
+            elif near:
+                items = near
+                notes.append(f"no {q.colour} {label}; closest colour: "
+                             + ", ".join(f"{c.id} ({c.colour})" for c in near))
+            else:
+                have = ", ".join(f"{c.id} ({c.colour or 'colour unknown'})" for c in items)
+                return NotFound(cands, f"no {q.colour} {label}; {_plural(label)} seen: {have}")
+            for c in items:
+                scores[id(c)] *= sims[id(c)]
+        return _Pool(items, scores, label, conf, notes, adj=q.colour or "")
+
+    # -- relations to an anchor
+    def _anchors(self, anchor: Query, cands: list[Seen],
+                 pool: _Pool) -> Union[list[Seen], Resolution]:
+        res = self.resolve(anchor, cands)
+        if isinstance(res, Match):
+            return [res.seen]
+        if isinstance(res, Ambiguous):
+            return res.candidates
+        return NotFound(cands, f"no {anchor.describe()} to relate the {pool.label} to "
+                               f"({res.why})")
+
+    def _relate(self, q: Query, pool: _Pool, cands: list[Seen]) -> Union[_Pool, Resolution]:
+        sp = q.spatial
+        anchors = self._anchors(sp.anchor, cands, pool)
+        if isinstance(anchors, Resolution):
+            return anchors
+        scored: list[tuple[float, Seen, Seen]] = []
+        for t in pool.items:
+            best = (0.0, None)
+            for a in anchors:
+                if a is t:
+                    continue
+                s = _relation_score(sp.relation, t, a)
+                if s > best[0]:
+                    best = (s, a)
+            if best[1] is not None:
+                scored.append((best[0], t, best[1]))
+        if not scored:
+            where = ", ".join(c.where() for c in _left_to_right(pool.items))
+            return NotFound(cands, f"no {pool.label} {sp.describe()}; {pool.plural()} "
+                                   f"seen: {where}")
+        scored.sort(key=lambda s: -s[0])
+        top = scored[0][0]
+        kept = [s for s in scored if s[0] >= _SCORE_TIE * top]
+        scores = dict(pool.scores)
+        for s, t, _ in scored:
+            scores[id(t)] *= min(1.0, s / top)
+        notes = list(pool.notes)
+        if len(anchors) > 1:
+            notes.append(f"{len(anchors)} possible anchors for {sp.anchor.describe()}")
+        return pool.but(items=[t for _, t, _ in kept], scores=scores, notes=notes,
+                        qual=sp.describe())
+
+    # -- size
+    def _size(self, q: Query, pool: _Pool) -> Union[_Pool, Resolution]:
+        if len(pool.items) == 1:
+            return pool
+        big = q.size == "big"
+        ordered = sorted(pool.items, key=lambda c: -c.volume_m3 if big else c.volume_m3)
+        best = ordered[0].volume_m3
+        def close(c: Seen) -> bool:
+            v = c.volume_m3
+            return abs(v - best) <= _SIZE_TIE * max(v, best)
+        kept = [c for c in ordered if close(c)]
+        if q.spatial is not None and q.spatial.relation in SUPERLATIVES:
+            # "the big bowl on the left": keep the big class, then order by position.
+            kept = [c for c in ordered
+                    if (c.volume_m3 >= 0.7 * best if big else c.volume_m3 <= 1.4 * best)]
+        word = "biggest" if big else "smallest"
+        notes = pool.notes + ([f"the {word} of {pool.count(len(pool.items))}"]
+                              if len(kept) == 1 else [])
+        return pool.but(items=kept, notes=notes, adj=" ".join(p for p in (q.size, pool.adj) if p))
+
+    # -- ordering
+    def _superlative(self, q: Query, pool: _Pool, cands: list[Seen]) -> Resolution:
+        sp = q.spatial
+        rel = sp.relation
+        items = pool.items
+        origin, anchor_txt, exclude = np.zeros(2), "the robot", []
+        if rel in ("nearest", "farthest") and sp.anchor is not None:
+            anchors = self._anchors(sp.anchor, cands, pool)
+            if isinstance(anchors, Resolution):
+                return anchors
+            if len(anchors) > 1:
+                return Ambiguous(_left_to_right(anchors),
+                                 f"{rel} {'to' if rel == 'nearest' else 'from'} which "
+                                 f"{sp.anchor.describe()}? {len(anchors)} fit: "
+                                 + _join(a.where() for a in _left_to_right(anchors)))
+            origin, anchor_txt, exclude = anchors[0].xy, anchors[0].id, anchors
+            items = [c for c in items if c is not anchors[0]]
+            if not items:
+                return NotFound(cands, f"no other {pool.label} than {anchors[0].id}")
+        if rel == "leftmost":
+            key = lambda c: -c.position_m[1]  # noqa: E731
+        elif rel == "rightmost":
+            key = lambda c: c.position_m[1]  # noqa: E731
+        elif rel == "nearest":
+            key = lambda c: float(np.linalg.norm(c.xy - origin))  # noqa: E731
+        elif rel == "farthest":
+            key = lambda c: -float(np.linalg.norm(c.xy - origin))  # noqa: E731
+        else:
+            key = lambda c: -c.position_m[1]  # noqa: E731  (middle: left to right)
+        ordered = sorted(items, key=key)
+        n = len(ordered)
+        if rel == "middle":
+            if n == 1:
+                return self._match(ordered[0], pool, f"the only {pool.label}")
+            if n % 2 == 0:
+                return Ambiguous(ordered, f"{pool.count(n)} and no single middle one: "
+                                          + ", ".join(c.where() for c in ordered)
+                                          + "; say which from the left or right")
+            idx = n // 2
+        else:
+            idx = sp.rank - 1
+            if idx >= n:
+                return NotFound(cands, f"only {pool.count(n)}, so there is no "
+                                       f"{sp.describe()}; seen: {_seen_list(cands)}")
+        pick = ordered[idx]
+        ties = [c for j, c in enumerate(ordered)
+                if j != idx and abs(key(c) - key(pick)) < _TIE_M]
+        if ties:
+            tied = _left_to_right([pick] + ties)
+            return Ambiguous(tied, f"{pool.count(len(tied))} are about as "
+                                   f"{_axis_word(rel)}: " + _join(c.where() for c in tied)
+                                   + f"; {_hint(tied, self.lex)}")
+        if n == 1:
+            reason = f"the only {pool.label}"
+        elif rel in ("leftmost", "rightmost"):
+            side = "left" if rel == "leftmost" else "right"
+            which = rel if sp.rank == 1 else f"{_ORDINAL_WORDS[sp.rank - 1]} from the {side}"
+            reason = f"the {which} of {pool.count(n)} (y = {pick.position_m[1]:+.2f} m)"
+        elif rel == "middle":
+            reason = f"the middle one of {pool.count(n)} (y = {pick.position_m[1]:+.2f} m)"
+        else:
+            dist = float(np.linalg.norm(pick.xy - origin))
+            nth = "" if sp.rank == 1 else f"{_ORDINAL_WORDS[sp.rank - 1]} "
+            prep = "to" if rel == "nearest" else "from"
+            reason = f"the {nth}{rel} of {pool.count(n)} {prep} {anchor_txt} ({dist:.2f} m)"
+        return self._match(pick, pool, reason)
+
+    # -- no qualifier left
+    def _single(self, q: Query, pool: _Pool) -> Resolution:
+        items = pool.items
+        if len(items) == 1:
+            c = items[0]
+            if q.spatial is not None:
+                reason = f"the {pool.label}"
+            elif q.size is not None and any("biggest" in n or "smallest" in n for n in pool.notes):
+                reason = next(n for n in pool.notes if "biggest" in n or "smallest" in n)
+            else:
+                reason = f"the only {pool.label}"
+            return self._match(c, pool, reason)
+        tied = _left_to_right(items)
+        return Ambiguous(tied, f"{pool.count(len(tied))}: "
+                               + _join(c.where() for c in tied) + f"; {_hint(tied, self.lex)}")
+
+    def _match(self, c: Seen, pool: _Pool, reason: str) -> Match:
+        notes = [n for n in pool.notes if not n.startswith(("the biggest", "the smallest"))]
+        text = reason + (f" ({'; '.join(notes)})" if notes else "")
+        return Match(seen=c, score=round(float(min(1.0, pool.score(c))), 4), reason=text)
+
+
+def _join(parts) -> str:
+    """"a", "a and b", "a, b and c"."""
+    parts = list(parts)
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def _axis_word(rel: str) -> str:
+    return {"leftmost": "far left", "rightmost": "far right", "nearest": "near",
+            "farthest": "far", "middle": "central"}[rel]
+
+
+def _hint(tied: Sequence[Seen], lex: Lexicon) -> str:
+    """What the user could say to tell ``tied`` apart."""
+    hints = []
+    colours = {c.colour for c in tied}
+    if len(colours) == len(tied) and None not in colours:
+        hints.append("which colour")
+    ys = sorted(c.position_m[1] for c in tied)
+    if all(b - a >= 0.05 for a, b in zip(ys, ys[1:])):
+        hints.append("side")
+    vols = sorted(c.volume_m3 for c in tied)
+    if all(b > a * (1 + 2 * _SIZE_TIE) for a, b in zip(vols, vols[1:])):
+        hints.append("size")
+    if not hints:
+        xs = [c.position_m[0] for c in tied]
+        if max(xs) - min(xs) >= 0.05:
+            hints.append("which is nearer")
+    return ("say " + " or ".join(hints)) if hints else "point out which one"
+
+
+def _relation_score(rel: str, t: Seen, a: Seen) -> float:
+    """How well target ``t`` stands in ``rel`` to anchor ``a``, in [0, 1] (0 = not at all)."""
+    d = t.xy - a.xy
+    dist = float(np.linalg.norm(d))
+    if rel in ("left_of", "right_of", "in_front_of", "behind"):
+        axis = {"left_of": (1, 1.0), "right_of": (1, -1.0),
+                "in_front_of": (0, -1.0), "behind": (0, 1.0)}[rel]
+        along = axis[1] * d[axis[0]]
+        if along < _DIRECTION_MIN_M or dist <= 0:
+            return 0.0
+        return float((along / dist) * math.exp(-dist / 0.3))
+    if rel == "next_to":
+        gap = dist - a.radius_m - t.radius_m
+        if gap > _NEXT_TO_GAP_M:
+            return 0.0
+        return float(math.exp(-max(gap, 0.0) / 0.08))
+    if rel in ("in", "on"):
+        return _inside(t, a)
+    if rel == "under":
+        return _inside(a, t)
+    raise ValueError(f"not a binary relation: {rel}")
+
+
+def _inside(t: Seen, a: Seen) -> float:
+    """Target ``t`` in or on anchor ``a``: within its footprint and above its centre."""
+    dist = float(np.linalg.norm(t.xy - a.xy))
+    r = a.radius_m + 0.01
+    if dist > r or t.position_m[2] <= a.position_m[2]:
+        return 0.0
+    return float(1.0 - 0.5 * dist / r)

@@ -1,0 +1,86 @@
+"""Perceive a scene in the simulator: scan views, wrist frames, the pipeline, the SOSG.
+
+What ``unimanip perceive`` runs, and what the perception tests and benchmark build on.
+The simulator moves the arm to the scan views and renders the frames; the pipeline sees
+only those observations (the ``oracle`` backend aside, which reads the segmentation and
+says so). Ground truth is returned separately, for judging only.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import numpy as np
+
+from unimanip.embodiment import Observation
+from unimanip.memory.sosg import SOSG
+from unimanip.motion.kinematics import RobotKinematics
+from unimanip.motion.trajectory import smoothstep_move
+from unimanip.motion.views import scan_views
+from unimanip.perception.pipeline import Perception, PerceptionConfig, PerceptionResult
+from unimanip.sim.config import SimConfig
+from unimanip.sim.embodiment import SimEmbodiment
+from unimanip.sim.scene import Scene
+from unimanip.sim.world import SimWorld
+
+
+@dataclass
+class GroundTruthObject:
+    instance_id: str
+    category: str
+    colour: str
+    centre_m: np.ndarray
+    """(3,) centre of the object's exact bounding box, F_b metres."""
+    extents_m: np.ndarray
+    """(3,) bounding-box size (axis-aligned in F_b), metres."""
+
+
+@dataclass
+class ScenePerception:
+    scene: Scene
+    seed: int
+    frames: list[Observation]
+    result: PerceptionResult
+    truth: dict[str, GroundTruthObject] = field(default_factory=dict)
+    """Simulator ground truth, for judging only (never given to the pipeline)."""
+    render_ms: float = 0.0
+
+
+def perceive_scene(scene: Scene, seed: int = 0, backend: str = "classic",
+                   config: Optional[SimConfig] = None, queries: Sequence[str] = (),
+                   perception_config: Optional[PerceptionConfig] = None,
+                   robot: Optional[str] = None) -> ScenePerception:
+    """Scan ``scene`` (seeded) with the wrist camera and run the pipeline on the frames."""
+    with SimWorld(scene, seed=seed, config=config, robot=robot) as world:
+        body = SimEmbodiment(world)
+        spec = body.spec
+        kwargs = {"body": body} if backend == "oracle" else {}
+        perception = Perception(backend, perception_config, **kwargs)
+        views = scan_views(RobotKinematics(spec), spec.observe_q,
+                           intrinsics=body.intrinsics)
+        frames, render_ms = [], 0.0
+        result = PerceptionResult(SOSG(), backend=perception.detector.name,
+                                  ground_truth=perception.ground_truth)
+        for i, view in enumerate(views):
+            body.follow_joint_trajectory(smoothstep_move(world.arm_q(), view.q,
+                                                         spec.velocity_limits))
+            t = time.perf_counter()
+            obs = body.observe()
+            render_ms += (time.perf_counter() - t) * 1e3
+            frames.append(obs)
+            # Frame by frame: the oracle reads the segmentation of the latest observation.
+            one = perception.perceive(obs, queries, result.sosg)
+            for item in [d.proposal for d in one.detections] + one.rejected:
+                item.attributes["frame"] = i
+            result.detections += one.detections
+            result.rejected += one.rejected
+            for k, v in one.timings_ms.items():
+                result.timings_ms[k] = result.timings_ms.get(k, 0.0) + v
+        truth = {}
+        for iid, obj in world.objects.items():
+            lo, hi = world.object_aabb(iid)
+            truth[iid] = GroundTruthObject(iid, obj.spec.category, obj.spec.colour,
+                                           (lo + hi) / 2, hi - lo)
+        return ScenePerception(scene, seed, frames, result, truth, render_ms)

@@ -1,0 +1,73 @@
+"""The pipeline end to end on rendered scans: grounding, poses against ground truth, absence.
+
+Ground truth (the simulator's object poses) is read by the test, never by the pipeline.
+"""
+
+import numpy as np
+import pytest
+
+from unimanip.sim.config import SimConfig
+from unimanip.sim.perception_run import perceive_scene
+from unimanip.sim.scene import named_scenes
+
+SIZE = SimConfig(wrist_width=320, wrist_height=240)
+SCENES = named_scenes()
+
+
+def _phrase(scene, instance_id):
+    from unimanip.sim.objects import load_object_library
+
+    obj = next(o.object for o in scene.objects if o.instance_id == instance_id)
+    return "the " + load_object_library()[obj].name.replace("_", " ")
+
+
+def _check_grounding(run):
+    from unimanip.perception.grounding import ground
+
+    scene, truth = run.scene, run.truth
+    for iid in (scene.task.target, scene.task.container):
+        g = ground(_phrase(scene, iid), run.result.sosg)
+        assert g.found, f"{scene.name}: {_phrase(scene, iid)!r} -> {g.text()}"
+        d = np.linalg.norm(g.node.position_m[:2] - truth[iid].centre_m[:2])
+        # Within 3 cm, or a quarter of a big container's width (a basket cut off by the
+        # image border is placed into, not grasped: 4.5 cm off its centre is still in it).
+        limit = max(0.03, 0.25 * float(min(truth[iid].extents_m[:2])))
+        assert d < limit, f"{scene.name}: {iid} grounded {d * 100:.1f} cm from the truth"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SCENES))
+def test_classic_grounds_every_named_scenes_target_and_container(name):
+    _check_grounding(perceive_scene(SCENES[name], seed=0, backend="classic", config=SIZE))
+
+
+def test_classic_and_oracle_poses_agree():
+    scene = SCENES["clutter05_put_pepper_in_blue_plate"]
+    classic = perceive_scene(scene, seed=1, backend="classic", config=SIZE)
+    oracle = perceive_scene(scene, seed=1, backend="oracle", config=SIZE)
+    assert oracle.result.ground_truth and not classic.result.ground_truth
+    assert all(n.ground_truth for n in oracle.result.sosg.nodes())
+    for node in oracle.result.sosg.nodes():
+        twin = classic.result.sosg.match(node.category, node.position_m, radius_m=0.05)
+        assert twin is not None, f"classic missed the {node.category} at {node.position_m}"
+        assert np.linalg.norm(twin.position_m - node.position_m) < 0.025
+
+
+def test_a_query_for_an_absent_object_is_answered_not_found():
+    from unimanip.perception.grounding import ground
+
+    run = perceive_scene(SCENES["vla12_put_orange_in_yellow_plate"], seed=0, backend="classic",
+                         config=SIZE)
+    g = ground("the banana", run.result.sosg)
+    assert not g.found and g.kind == "not_found"
+    assert "orange" in g.text()  # says what was seen
+
+
+def test_two_equally_good_matches_are_an_ambiguity():
+    from unimanip.perception.grounding import ground
+
+    run = perceive_scene(SCENES["clutter05_put_pepper_in_blue_plate"], seed=0, backend="classic",
+                         config=SIZE)
+    g = ground("the plate", run.result.sosg)  # four plates: blue, azure, green (+ bowl)
+    assert not g.found and g.kind == "ambiguous"
+    assert "plate" in g.text()
