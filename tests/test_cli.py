@@ -78,3 +78,43 @@ def test_robots_list_shows_both_arms():
     res = run("robots", "list", "--json")
     assert res.returncode == 0, res.stderr
     assert {r["name"] for r in json.loads(res.stdout)} >= {"a1", "rm65"}
+
+
+def test_perceive_prints_the_sosg_and_writes_a_picture(tmp_path):
+    out = tmp_path / "perceive.png"
+    res = run("perceive", "vla12_put_orange_in_yellow_plate", "--query", "the orange",
+              "--size", "320x240", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "orange_1" in res.stdout and "plate" in res.stdout
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_perceive_json_grounds_and_says_what_it_used():
+    res = run("perceive", "vla12_put_orange_in_yellow_plate", "--query", "the yellow plate",
+              "--size", "320x240", "--json")
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["backend"] == "classic" and doc["ground_truth"] is False
+    assert doc["grounding"]["kind"] == "unique"
+    assert doc["grounding"]["node"].startswith("plate")
+    assert {n["id"] for n in doc["sosg"]["nodes"]} >= {doc["grounding"]["node"]}
+
+
+def test_perceive_an_absent_object_is_a_task_failure_with_what_was_seen():
+    res = run("perceive", "vla12_put_orange_in_yellow_plate", "--query", "the banana",
+              "--size", "320x240")
+    assert res.returncode == 1
+    assert "not found" in res.stdout and "orange" in res.stdout
+
+
+def test_perceive_oracle_output_is_labelled_ground_truth():
+    res = run("perceive", "vla12_put_orange_in_yellow_plate", "--backend", "oracle",
+              "--size", "320x240")
+    assert res.returncode == 0, res.stderr
+    assert "ground truth" in res.stdout
+
+
+def test_perceive_unknown_backend_is_bad_input():
+    res = run("perceive", "vla12_put_orange_in_yellow_plate", "--backend", "magic")
+    assert res.returncode == 2
+    assert "unknown detector 'magic'" in res.stderr and "classic" in res.stderr
