@@ -102,21 +102,7 @@ def test_dominant_colour_is_robust_to_sides_shadows_and_highlights():
 
 # --------------------------------------------------------------------------- rendered objects
 
-# Every object of the library, a few per scene at fixed places under the wrist camera.
-LIBRARY_LAYOUT = [
-    [("orange", (0.40, -0.12)), ("apple", (0.40, 0.0)), ("mango", (0.40, 0.12))],
-    [("tomato", (0.40, -0.12)), ("strawberry", (0.40, 0.0)), ("grape", (0.40, 0.12))],
-    [("carrot", (0.40, -0.09)), ("eggplant", (0.40, 0.09))],
-    [("pepper", (0.40, -0.09)), ("banana", (0.40, 0.09))],
-    [("cucumber", (0.40, -0.09)), ("carambola", (0.40, 0.09))],
-    [("blue_cube", (0.36, -0.08)), ("green_cube", (0.36, 0.08)), ("red_cube", (0.46, -0.08)),
-     ("yellow_cube", (0.46, 0.08))],
-    [("yellow_plate", (0.42, -0.11)), ("green_plate", (0.42, 0.11))],
-    [("blue_plate", (0.42, -0.11)), ("azure_plate", (0.42, 0.11))],
-    [("pink_plate", (0.42, -0.11)), ("beige_plate", (0.42, 0.11))],
-    [("blue_bowl", (0.42, -0.11)), ("pink_bowl", (0.42, 0.11))],
-    [("basket", (0.42, 0.0)), ("grape", (0.42, 0.18))],
-]
+from layouts import LIBRARY_LAYOUT  # noqa: E402
 
 
 def render_layout(objects, config):
