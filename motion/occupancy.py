@@ -146,7 +146,7 @@ class OccupancyConfig:
     """Fill invalid regions up to about twice this many pixels across; 0 disables."""
     min_depth_support: int = 2
     """A valid pixel needs this many of its 8 neighbours at about its depth (within
-    ``depth_support_tol_m`` + 3 % of the depth) or it is dropped as a "flying pixel" or
+    ``depth_support_tol_m`` or 3 % of the depth) or it is dropped as a "flying pixel" or
     speckle; 0 disables. One such point in mid-air becomes, after the gravity fill, a
     pillar down to the table (seen at the finger pads' edges)."""
     depth_support_tol_m: float = 0.01
@@ -492,16 +492,16 @@ def fill_depth_holes(depth_m: np.ndarray, valid: np.ndarray,
 
 
 def unsupported_pixels(depth_m: np.ndarray, valid: np.ndarray, tol_m: float,
-                       min_support: int = 2) -> np.ndarray:
+                       min_support: int = 2, rel_tol: float = 0.03) -> np.ndarray:
     """(H, W) bool: valid pixels with fewer than ``min_support`` 8-neighbours at their depth.
 
     A neighbour supports a pixel when both are valid and their depths differ by at most
-    ``tol_m + 0.03 * depth``. Real surfaces, even seen obliquely at a depth edge, have
-    several supporting neighbours; "flying pixels" between a foreground edge and the
-    background, and single-pixel speckles, have none.
+    ``max(tol_m, rel_tol * depth)``. Real surfaces, even seen obliquely at a depth edge,
+    have several supporting neighbours; "flying pixels" between a foreground edge and
+    the background, and single-pixel speckles, have none.
     """
     d = np.where(valid, depth_m, np.nan).astype(np.float32)
-    tol = np.float32(tol_m) + np.float32(0.03) * d
+    tol = np.maximum(np.float32(tol_m), np.float32(rel_tol) * d)
     support = np.zeros(d.shape, dtype=np.uint8)
     H, W = d.shape
     for dy in (-1, 0, 1):

@@ -106,6 +106,7 @@ from unimanip.perception.geometry import (
     points_image,
 )
 from unimanip.perception.shape import classify_shape
+from unimanip.motion.occupancy import unsupported_pixels
 from unimanip.perception.types import ObjectGeometry
 
 __all__ = ["Candidate", "Segmentation", "SegmentationConfig", "segment_frame", "segment_objects"]
@@ -256,24 +257,6 @@ def _open_square(m: np.ndarray) -> np.ndarray:
     """3x3 binary opening (erosion then dilation); objects cut by the border keep their
     border pixels."""
     return _dilate_square(_erode_square(m), 1) & m
-
-
-def _flying_pixels(depth: np.ndarray, valid: np.ndarray, step_m: float, rel: float) -> np.ndarray:
-    """(H, W) bool: valid pixels farther than the step from every valid 8-neighbour."""
-    h, w = depth.shape
-    z = np.where(valid, depth, np.float32(np.inf)).astype(np.float32, copy=False)
-    zp = np.pad(z, 1, constant_values=np.inf)
-    best = np.full((h, w), np.inf, dtype=np.float32)
-    for dv in (-1, 0, 1):
-        for du in (-1, 0, 1):
-            if dv == 0 and du == 0:
-                continue
-            nb = zp[1 + dv:1 + dv + h, 1 + du:1 + du + w]
-            with np.errstate(invalid="ignore"):
-                np.minimum(best, np.abs(nb - z), out=best)
-    tol = np.maximum(np.float32(step_m), np.float32(rel) * depth)
-    with np.errstate(invalid="ignore"):
-        return valid & ~(best <= tol)
 
 
 def _gripper_region(depth: np.ndarray, valid: np.ndarray, max_depth_m: float,
@@ -476,7 +459,8 @@ def segment_frame(obs: Observation, config: Optional[SegmentationConfig] = None)
     scale = w / 640.0
     valid = np.isfinite(depth) & (depth > 0)
     P = points_image(np.where(valid, depth, 0.0), obs.intrinsics.K, obs.base_T_camera)
-    ok = valid & ~_flying_pixels(depth, valid, cfg.flying_step_m, cfg.flying_rel)
+    ok = valid & ~unsupported_pixels(depth, valid, cfg.flying_step_m, min_support=1,
+                                     rel_tol=cfg.flying_rel)
     lap("points")
 
     gripper = _gripper_region(depth, valid, cfg.gripper_max_depth_m,
