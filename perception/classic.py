@@ -89,5 +89,6 @@ class ClassicDetector:
                         "shape_scores": cand.shape_scores, "geometry": g,
                         "category_scores": {c: round(float(s), 3) for c, s in top},
                         "role": self.lexicon.get(label).role, "truncated": cand.truncated,
+                        "occluded": cand.occluded,
                         "material": self.lexicon.get(label).material
                         if hasattr(self.lexicon.get(label), "material") else ""})

@@ -44,8 +44,11 @@ _TRUNCATED = ":truncated"
 class PerceptionConfig:
     """Thresholds of the pipeline."""
 
-    score_threshold: float = 0.3
-    """tau_d: proposals scoring below this are not kept (reported as rejected)."""
+    score_threshold: float = 0.2
+    """tau_d: proposals scoring below this are not kept (reported as rejected). The
+    classic detector's scores discount a close runner-up category (a blue bowl that
+    could be a basket scores about 0.2-0.3), so its threshold sits lower than a learned
+    detector's would."""
     min_points: int = 30
     """A mask with fewer valid depth points than this gives no 3-D estimate."""
     border_px: int = 2
@@ -137,7 +140,9 @@ class Perception:
                     result.rejected.append(prop)
                     continue
                 geom = object_geometry(points, rgb)
-            truncated = _touches_border(mask, cfg.border_px)
+            # Cut off by the image border, or partly hidden (the backend says: behind the
+            # gripper's fingers): either way only part of the object is in view.
+            truncated = _touches_border(mask, cfg.border_px) or bool(prop.attributes.get("occluded"))
             if truncated and self._round(prop):
                 geom = _complete_round(obs, mask, geom, cfg.border_px)
             node_id, created = self._fold(result.sosg, prop, geom, truncated, obs.stamp_s)
@@ -154,7 +159,7 @@ class Perception:
         # carrot), a cut view replaces a cut one only if it shows more of the object,
         # and never a whole one.
         radius = None
-        twin = _twin(sosg, geom)
+        twin = _twin(sosg, geom, prop.label, truncated)
         if twin is not None:
             twin_cut = _cut(twin)
             if truncated and (not twin_cut or _span(geom.extents_m) <= _span(twin.kinematic.extents_m)):
@@ -255,20 +260,23 @@ def _span(extents_m) -> float:
     return float(max(extents_m[0], extents_m[1]))
 
 
-def _twin(sosg: SOSG, geom: ObjectGeometry):
+def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool):
     """The present node that is probably the same object as ``geom``, or None.
 
     Near enough (centres within half the larger footprint, 3 cm at least) and of a
-    similar size (the smaller footprint at least half the larger): an orange lying in a
-    plate is inside the plate's footprint but is not the plate.
+    similar size (the smaller footprint at least half the larger; any size for the same
+    category when either view is cut off): an orange lying in a plate is inside the
+    plate's footprint but is not the plate.
     """
     best, best_d = None, np.inf
     span = _span(geom.extents_m)
     for n in sosg.nodes():
         other = _span(n.kinematic.extents_m)
         d = float(np.linalg.norm(n.position_m[:2] - geom.centroid_m[:2]))
-        if d <= max(0.03, 0.5 * max(span, other)) and min(span, other) >= 0.5 * max(span, other) \
-                and d < best_d:
+        similar = min(span, other) >= 0.5 * max(span, other)
+        # A cut-off view of the same kind of thing may show much less of it.
+        similar |= n.category == category and (cut or _cut(n))
+        if d <= max(0.03, 0.5 * max(span, other)) and similar and d < best_d:
             best, best_d = n, d
     return best
 

@@ -545,6 +545,7 @@ def segment_frame(obs: Observation, config: Optional[SegmentationConfig] = None)
             mask=full, points_m=pts, rgb=cols, geometry=geom, colour=name, shape=shape,
             shape_scores=scores, box_xyxy=box, pixel_count=int(m.sum()), truncated=truncated,
             occluded=bool(near_grip.any()), support_z_m=support))
+    candidates = _merge_container_parts(candidates, P, ok, rgb, touch_gripper)
     final = np.zeros((h, w), dtype=np.int32)
     candidates.sort(key=lambda c: -c.pixel_count)
     for i, c in enumerate(candidates, start=1):
@@ -700,6 +701,62 @@ def _support_z_crop(m, P_c, ok_c, labels, cont_x, cont_y, tops, crop, low_z, tab
     cy = cont_y[r0:max(r1 - 1, r0), c0:c1]
     return _support_z(m, P_c, ok_c & ~m, ok_c & m, labels[r0:r1, c0:c1], cx, cy, tops,
                       low_z, table_z)
+
+
+def _merge_container_parts(cands: list[Candidate], P: np.ndarray, ok: np.ndarray,
+                           rgb: np.ndarray, touch_gripper: np.ndarray) -> list[Candidate]:
+    """Join touching same-coloured pieces that together make an open-top container.
+
+    A deep container's inner walls are steep, so the depth-edge cut can separate its
+    floor from its walls (a basket seen from above: a brown floor and brown wall
+    strips). Two pieces of one colour whose masks touch are joined when their union is
+    an open-top concave shape and neither piece is one on its own.
+    """
+    changed = True
+    while changed:
+        changed = False
+        for i in range(len(cands)):
+            a = cands[i]
+            if a.shape == "open_top_concave":
+                continue
+            grown = _dilate_square(a.mask, 2)
+            for j in range(len(cands)):
+                b = cands[j]
+                if j == i or b.colour != a.colour or not (grown & b.mask).any():
+                    continue
+                merged = _union_candidate(a, b, P, ok, rgb, touch_gripper)
+                if merged is not None and merged.shape == "open_top_concave":
+                    cands = [c for k, c in enumerate(cands) if k not in (i, j)] + [merged]
+                    changed = True
+                    break
+            if changed:
+                break
+    return cands
+
+
+def _union_candidate(a: Candidate, b: Candidate, P: np.ndarray, ok: np.ndarray,
+                     rgb: np.ndarray, touch_gripper: np.ndarray) -> Optional[Candidate]:
+    m = a.mask | b.mask
+    sel = m & ok
+    if sel.sum() < 3:
+        return None
+    pts = P[sel].astype(float)
+    cols = rgb[sel]
+    support = min(a.support_z_m, b.support_z_m)
+    edge = sel & ~_erode_square(m)
+    try:
+        geom = object_geometry(pts, cols, table_z_m=support, outline_m=P[edge].astype(float))
+    except ValueError:
+        return None
+    shape, scores = classify_shape(pts, geom)
+    h, w = m.shape
+    box = np.array([min(a.box_xyxy[0], b.box_xyxy[0]), min(a.box_xyxy[1], b.box_xyxy[1]),
+                    max(a.box_xyxy[2], b.box_xyxy[2]), max(a.box_xyxy[3], b.box_xyxy[3])])
+    truncated = bool(box[0] <= 0 or box[1] <= 0 or box[2] >= w or box[3] >= h)
+    return Candidate(mask=m, points_m=pts, rgb=cols, geometry=geom, colour=a.colour,
+                     shape=shape, shape_scores=scores, box_xyxy=box,
+                     pixel_count=int(m.sum()), truncated=truncated,
+                     occluded=bool((m & touch_gripper).any()), support_z_m=support)
 
 
 def segment_objects(obs: Observation,

@@ -43,6 +43,13 @@ class OracleDetector:
             raise UniManipError("the oracle detector needs the observation the body took last "
                                 "(call body.observe() and pass that observation)")
         world = self.body.world
+        # The robot's own pixels (the fingers at the image bottom) hide what is behind.
+        robot = seg == world.robot_id
+        near_robot = robot.copy()
+        near_robot[1:] |= robot[:-1]
+        near_robot[:-1] |= robot[1:]
+        near_robot[:, 1:] |= near_robot[:, :-1].copy()
+        near_robot[:, :-1] |= near_robot[:, 1:].copy()
         words = [w for q in queries for w in q.lower().replace(",", " ").split()]
         out = []
         for instance_id, obj in world.objects.items():
@@ -57,6 +64,7 @@ class OracleDetector:
                 label=obj.spec.category, score=1.0, box_xyxy=box, mask=mask,
                 query=" ".join(queries), backend=self.name,
                 attributes={"ground_truth": True, "instance_id": instance_id,
+                            "occluded": bool((mask & near_robot).any()),
                             "colour": obj.spec.colour,
                             "shape": _SHAPE_CLASS.get(obj.spec.shape, "unknown"),
                             "material": obj.spec.material}))

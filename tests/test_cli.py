@@ -82,11 +82,13 @@ def test_robots_list_shows_both_arms():
 
 def test_perceive_prints_the_sosg_and_writes_a_picture(tmp_path):
     out = tmp_path / "perceive.png"
+    graph = tmp_path / "sosg.png"
     res = run("perceive", "vla12_put_orange_in_yellow_plate", "--query", "the orange",
-              "--size", "320x240", "--out", str(out))
+              "--size", "320x240", "--out", str(out), "--graph", str(graph))
     assert res.returncode == 0, res.stderr
     assert "orange_1" in res.stdout and "plate" in res.stdout
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for f in (out, graph):
+        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_perceive_json_grounds_and_says_what_it_used():

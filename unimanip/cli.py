@@ -189,6 +189,8 @@ def perceive(scene: str = typer.Argument(..., help="A named scene or a scene .ya
              backend: str = typer.Option("classic", help="Detector backend (see DETECTORS)."),
              as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
              out_png: Optional[Path] = typer.Option(None, "--out", help="PNG with masks and labels."),
+             graph_png: Optional[Path] = typer.Option(None, "--graph",
+                                                      help="PNG of the SOSG (top-down map)."),
              size: str = typer.Option("640x480", help="Wrist camera resolution WxH.")) -> None:
     """Scan the scene with the wrist camera and print the Semantic-Operational State Graph."""
     from unimanip.sim.perception_run import perceive_scene
@@ -207,6 +209,10 @@ def perceive(scene: str = typer.Argument(..., help="A named scene or a scene .ya
         from unimanip.perception.viz import draw_detections
 
         draw_detections(run.frames, res, out_png, title=f"{sc.name} (seed {seed}): {backend}")
+    if graph_png is not None:
+        from unimanip.memory.sosg_render import render_sosg
+
+        render_sosg(res.sosg, graph_png, title=f"{sc.name} seed {seed} ({backend})")
     if as_json:
         print(json.dumps({"scene": sc.name, "seed": seed, "backend": res.backend,
                           "ground_truth": res.ground_truth, "views": len(run.frames),
@@ -222,8 +228,9 @@ def perceive(scene: str = typer.Argument(..., help="A named scene or a scene .ya
         out.print(res.sosg.summary_text(), highlight=False)
         if res_g is not None:
             out.print(f"[bold]{query!r}[/] -> {res_g.text()}", highlight=False)
-        if out_png is not None:
-            out.print(f"wrote {out_png}")
+        for f in (out_png, graph_png):
+            if f is not None:
+                out.print(f"wrote {f}")
     if res_g is not None and not res_g.found:
         raise typer.Exit(EXIT_TASK_FAILED)
 
