@@ -107,32 +107,24 @@ def scene_object(scene, instance_id: str) -> str:
     return next(o.object for o in scene.objects if o.instance_id == instance_id)
 
 
-def unseen_noun_accuracy() -> tuple[float, list]:
+def unseen_noun_accuracy() -> tuple[float, list, float]:
+    """(share of the everyday unseen nouns mapped right, the misses, share of unrelated
+    nouns correctly mapped to nothing), from tests/data/unseen_nouns.yaml."""
     import yaml
 
     from unimanip.perception.lexicon import default_lexicon
 
     data = yaml.safe_load((ROOT / "tests" / "data" / "unseen_nouns.yaml").read_text())
-    pairs = _pairs(data)
     lex = default_lexicon()
     wrong = []
-    for noun, expected in pairs:
+    for noun, expected in data["positives"].items():
         got = lex.resolve_noun(noun).category
-        if (got or None) != (expected or None):
+        if got != expected:
             wrong.append((noun, expected, got))
-    return 1.0 - len(wrong) / max(1, len(pairs)), wrong
-
-
-def _pairs(data) -> list[tuple[str, str | None]]:
-    """(noun, expected category or None) from the test data file's layout."""
-    if isinstance(data, dict) and "positive" in data:
-        pos = data["positive"]
-        neg = data.get("negative", [])
-        pairs = list(pos.items()) if isinstance(pos, dict) else [(d["noun"], d["category"]) for d in pos]
-        return pairs + [(n if isinstance(n, str) else n["noun"], None) for n in neg]
-    if isinstance(data, dict):
-        return [(k, v) for k, v in data.items()]
-    return [(d["noun"], d.get("category")) for d in data]
+    negatives = data.get("negatives", [])
+    kept_out = sum(lex.resolve_noun(n).category is None for n in negatives)
+    return (1.0 - len(wrong) / max(1, len(data["positives"])), wrong,
+            kept_out / max(1, len(negatives)))
 
 
 def summarise(rows: list[dict], backend: str, unseen: float | None) -> dict:
@@ -180,10 +172,11 @@ def main(argv=None) -> int:
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(_episode, jobs))
     wall = time.perf_counter() - t0
-    unseen, wrong = unseen_noun_accuracy()
+    unseen, wrong, kept_out = unseen_noun_accuracy()
     out = {"backends": {b: summarise(rows, b, unseen if b != "oracle" else None)
                         for b in backends},
-           "unseen_noun_misses": wrong, "wall_time_s": round(wall, 1),
+           "unseen_noun_misses": wrong, "unrelated_nouns_rejected": kept_out,
+           "wall_time_s": round(wall, 1),
            "frame_size": f"{w}x{h}"}
     if args.json:
         print(json.dumps(out, default=float))

@@ -145,6 +145,10 @@ class SentenceEmbedder:
             try:
                 import torch
                 from transformers import AutoModel, AutoTokenizer
+                from transformers.utils import logging as hf_logging
+
+                # A library loads quietly: no progress bar on the user's terminal.
+                hf_logging.disable_progress_bar()
             except Exception as e:  # ImportError, or a broken binary install
                 raise EmbedderUnavailableError(
                     f"sentence embedder unavailable: cannot import torch/transformers ({e}); "

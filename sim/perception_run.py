@@ -1,4 +1,4 @@
-"""Perceive a scene in the simulator: scan views, wrist frames, the pipeline, the SOSG.
+"""Perceive a scene in the simulator: the scan (``perception.scan``), frames, the SOSG.
 
 What ``unimanip perceive`` runs, and what the perception tests and benchmark build on.
 The simulator moves the arm to the scan views and renders the frames; the pipeline sees
@@ -16,10 +16,8 @@ import numpy as np
 
 from unimanip.embodiment import Observation
 from unimanip.memory.sosg import SOSG
-from unimanip.motion.kinematics import RobotKinematics
-from unimanip.motion.trajectory import smoothstep_move
-from unimanip.motion.views import scan_views
 from unimanip.perception.pipeline import Perception, PerceptionConfig, PerceptionResult
+from unimanip.perception.scan import scan
 from unimanip.sim.config import SimConfig
 from unimanip.sim.embodiment import SimEmbodiment
 from unimanip.sim.scene import Scene
@@ -58,26 +56,8 @@ def perceive_scene(scene: Scene, seed: int = 0, backend: str = "classic",
         spec = body.spec
         kwargs = {"body": body} if backend == "oracle" else {}
         perception = Perception(backend, perception_config, **kwargs)
-        views = scan_views(RobotKinematics(spec), spec.observe_q,
-                           intrinsics=body.intrinsics)
-        frames, render_ms = [], 0.0
-        result = PerceptionResult(SOSG(), backend=perception.detector.name,
-                                  ground_truth=perception.ground_truth)
-        for i, view in enumerate(views):
-            body.follow_joint_trajectory(smoothstep_move(world.arm_q(), view.q,
-                                                         spec.velocity_limits))
-            t = time.perf_counter()
-            obs = body.observe()
-            render_ms += (time.perf_counter() - t) * 1e3
-            frames.append(obs)
-            # Frame by frame: the oracle reads the segmentation of the latest observation.
-            one = perception.perceive(obs, queries, result.sosg)
-            for item in [d.proposal for d in one.detections] + one.rejected:
-                item.attributes["frame"] = i
-            result.detections += one.detections
-            result.rejected += one.rejected
-            for k, v in one.timings_ms.items():
-                result.timings_ms[k] = result.timings_ms.get(k, 0.0) + v
+        scanned = scan(body, perception, queries)
+        frames, result, render_ms = scanned.frames, scanned.result, scanned.render_ms
         truth = {}
         for iid, obj in world.objects.items():
             lo, hi = world.object_aabb(iid)
