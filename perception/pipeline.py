@@ -274,9 +274,14 @@ def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool):
         other = _span(n.kinematic.extents_m)
         d = float(np.linalg.norm(n.position_m[:2] - geom.centroid_m[:2]))
         similar = min(span, other) >= 0.5 * max(span, other)
-        # A cut-off view of the same kind of thing may show much less of it.
-        similar |= n.category == category and (cut or _cut(n))
-        if d <= max(0.03, 0.5 * max(span, other)) and similar and d < best_d:
+        reach = 0.5 * max(span, other)
+        if n.category == category and (cut or _cut(n)):
+            # A cut-off view of the same kind of thing may show much less of it, and
+            # its centre may lie anywhere within the object's footprint.
+            similar = True
+            reach = 0.5 * max(float(np.hypot(*geom.extents_m[:2])),
+                              float(np.hypot(*n.kinematic.extents_m[:2])))
+        if d <= max(0.03, reach) and similar and d < best_d:
             best, best_d = n, d
     return best
 

@@ -29,6 +29,8 @@ class OracleDetector:
 
     name = "oracle"
     ground_truth = True
+    min_pixel_fraction = 150 / (640 * 480)
+    """Masks smaller than this share of the image are not proposed."""
 
     def __init__(self, body: SimEmbodiment | None = None) -> None:
         if body is None:
@@ -52,9 +54,11 @@ class OracleDetector:
         near_robot[:, :-1] |= near_robot[:, 1:].copy()
         words = [w for q in queries for w in q.lower().replace(",", " ").split()]
         out = []
+        # A sliver at the image edge says little (the classic detector ignores the same).
+        min_px = max(20, int(self.min_pixel_fraction * seg.size))
         for instance_id, obj in world.objects.items():
             mask = seg == obj.body_id
-            if not mask.any():
+            if mask.sum() < min_px:
                 continue
             if words and not any(obj.spec.matches(w) for w in words):
                 continue
