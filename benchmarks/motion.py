@@ -10,7 +10,7 @@ Three parts, each measured against a baseline in the same run:
    at 1 cm, ESDF, goal IK, A* with r_safe = 0.05 m, shortcutting, Slerp, relaxed IK over
    the path, time parameterisation and the final check. Two motions per frame: the
    *reach* from the observation pose to a pre-grasp 6 cm above the target, and the
-   *carry* from there to 8 cm above the container (the same map, the target and the
+   *carry* from there to 8 cm above the container (at least 12 cm high) (the same map, the target and the
    container excluded, as the tools will do). The benchmark, not the planner, reads the
    ground truth to choose those poses. Baselines: the same searches by the plain heapq
    A*, and the ESDF by scipy's distance transform.
@@ -100,7 +100,10 @@ def _frames(seeds: int, width: int, height: int):
                                                              spec.velocity_limits))
                 obs = body.observe()
                 reach = top_down((t_c[0], t_c[1], t_hi[2] + 0.06), np.arctan2(t_c[1], t_c[0]))
-                carry = top_down((c_c[0], c_c[1], c_hi[2] + 0.08), np.arctan2(c_c[1], c_c[0]))
+                # Above the 10 cm ceiling of the unknown-space policy: a place pose lower
+                # than that can sit in space the camera could not see (then: blocked).
+                carry = top_down((c_c[0], c_c[1], max(c_hi[2] + 0.08, 0.12)),
+                                 np.arctan2(c_c[1], c_c[0]))
                 boxes = [_box(world, task.target), _box(world, task.container)]
                 if not (_in_view(obs, t_c) and _in_view(obs, c_c)):
                     # One wrist view does not cover the whole placement region; a frame
