@@ -802,7 +802,6 @@ class SOSG:
           pair (earlier node as source), never between an object and what (transitively)
           carries it.
         """
-        P = self.params
         present = self.nodes()
         geo = {n.id: _geo(n) for n in present}
         held = {e.target_id for e in self.edges(source=ROBOT_ID, relation=Relation.HOLDING)}

@@ -40,14 +40,11 @@ def footprint_rectangle_xy(node: Node) -> np.ndarray:
 
 def render_sosg(sosg: SOSG, out_png: str | Path, title: str = "") -> Path:
     """Write a top-down PNG map of ``sosg`` to ``out_png`` (parents created); return its path."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon
 
-    out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    from unimanip.plotting import pyplot, save_png
+
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 6.4), dpi=110)
     try:
         everything = list(sosg)
@@ -116,10 +113,10 @@ def render_sosg(sosg: SOSG, out_png: str | Path, title: str = "") -> Path:
         if any(n.ground_truth for n in everything):
             fig.text(0.01, 0.01, "dashed red = oracle ground truth (evaluation only)",
                      fontsize=7, color=_ORACLE_COLOUR)
-        fig.tight_layout()
-        fig.savefig(out)
-    finally:
+    except BaseException:
         plt.close(fig)
+        raise
+    out = save_png(fig, out_png)
     log.debug("SOSG picture written to %s", out)
     return out
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from unimanip.motion.grid import VoxelGrid
 from unimanip.motion.occupancy import OccupancyMap
+from unimanip.plotting import pyplot, save_png
 
 _MAX_VOXELS_DRAWN = 20000
 """A 3-D scatter of more points than this is slow and no clearer: surface voxels are
@@ -21,11 +22,7 @@ drawn, subsampled to this many."""
 
 
 def _figure(size=(6.4, 4.8)):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     return plt, plt.figure(figsize=size, dpi=110)
 
 
@@ -121,9 +118,4 @@ def plot_esdf_slice(phi_m: np.ndarray, grid: VoxelGrid, out_png: str | Path, z_m
 
 
 def _save(plt, fig, out_png) -> Path:
-    out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    return save_png(fig, out_png)

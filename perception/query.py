@@ -625,7 +625,7 @@ class _Resolver:
         sp = q.spatial
         rel = sp.relation
         items = pool.items
-        origin, anchor_txt, exclude = np.zeros(2), "the robot", []
+        origin, anchor_txt = np.zeros(2), "the robot"
         if rel in ("nearest", "farthest") and sp.anchor is not None:
             anchors = self._anchors(sp.anchor, cands, pool)
             if isinstance(anchors, Resolution):
@@ -635,7 +635,7 @@ class _Resolver:
                                  f"{rel} {'to' if rel == 'nearest' else 'from'} which "
                                  f"{sp.anchor.describe()}? {len(anchors)} fit: "
                                  + _join(a.where() for a in _left_to_right(anchors)))
-            origin, anchor_txt, exclude = anchors[0].xy, anchors[0].id, anchors
+            origin, anchor_txt = anchors[0].xy, anchors[0].id
             items = [c for c in items if c is not anchors[0]]
             if not items:
                 return NotFound(cands, f"no other {pool.label} than {anchors[0].id}")

@@ -9,17 +9,16 @@ import numpy as np
 
 from unimanip.embodiment import Observation
 from unimanip.perception.pipeline import PerceptionResult
+from unimanip.plotting import pyplot, save_png
 
 
 def draw_detections(frames: Sequence[Observation], result: PerceptionResult,
                     out_png: str | Path, title: str = "") -> Path:
     """One panel per frame: the wrist RGB, each kept mask tinted, its box, node id,
     category and confidence; rejected proposals dashed. Oracle output is labelled."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
+
+    plt = pyplot()
 
     n = max(1, len(frames))
     fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 4.4), dpi=110, squeeze=False)
@@ -52,12 +51,7 @@ def draw_detections(frames: Sequence[Observation], result: PerceptionResult,
     if result.ground_truth:
         head += "  [ORACLE: simulator ground truth, evaluation only]"
     fig.suptitle(head, fontsize=9)
-    out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(out)
-    plt.close(fig)
-    return out
+    return save_png(fig, out_png)
 
 
 def _split_by_frame(frames, result):

@@ -82,7 +82,6 @@ class PickPlaceOracle:
 
     def _solve(self) -> None:
         task = self.world.scene.task
-        target = self.world.objects[task.target]
         self._move_joints(self.spec.observe_q, "to the observation pose")
         grasp_T, width = self._grasp_pose(task.target)
         self.body.set_gripper(min(self.spec.gripper_max_width_m, width + 0.03))

@@ -8,14 +8,12 @@ says so). Ground truth is returned separately, for judging only.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Optional, Sequence
 
 import numpy as np
 
 from unimanip.embodiment import Observation
-from unimanip.memory.sosg import SOSG
 from unimanip.perception.pipeline import Perception, PerceptionConfig, PerceptionResult
 from unimanip.perception.scan import scan
 from unimanip.sim.config import SimConfig
@@ -53,7 +51,6 @@ def perceive_scene(scene: Scene, seed: int = 0, backend: str = "classic",
     """Scan ``scene`` (seeded) with the wrist camera and run the pipeline on the frames."""
     with SimWorld(scene, seed=seed, config=config, robot=robot) as world:
         body = SimEmbodiment(world)
-        spec = body.spec
         kwargs = {"body": body} if backend == "oracle" else {}
         perception = Perception(backend, perception_config, **kwargs)
         scanned = scan(body, perception, queries)

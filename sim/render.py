@@ -51,11 +51,9 @@ def side_by_side(*images: np.ndarray) -> np.ndarray:
 def save_scene_picture(path: Path, third_rgb: np.ndarray, wrist_rgb: np.ndarray,
                        wrist_depth: np.ndarray, title: str) -> Path:
     """A three-panel PNG: third-person view, wrist RGB, wrist depth."""
-    import matplotlib
+    from unimanip.plotting import pyplot, save_png
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), dpi=100)
     for ax, img, name in zip(axes, (third_rgb, wrist_rgb, depth_to_rgb(wrist_depth)),
                              ("third-person (pictures only)", "wrist RGB (D435)", "wrist depth")):
@@ -64,11 +62,7 @@ def save_scene_picture(path: Path, third_rgb: np.ndarray, wrist_rgb: np.ndarray,
         ax.axis("off")
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=False)
 
 
 class VideoRecorder:

@@ -7,7 +7,6 @@ PluginError that says what to provide (tests/perception/test_backends.py runs th
 tiny random-weight models).
 """
 
-import numpy as np
 import pytest
 
 from unimanip.errors import UniManipError
