@@ -140,6 +140,11 @@ def test_gdino_sam_missing_paths_are_clear_errors(tmp_path):
 def yoloe(offline_env):
     pytest.importorskip("torch", reason="torch is not importable")
     ul = pytest.importorskip("ultralytics", reason="ultralytics is not importable")
+    import torch
+
+    # Random weights, but the same ones every run: with unseeded weights a draw now and
+    # then gives no box at all after NMS and the conversion code would go untested.
+    torch.manual_seed(0)
     model = ul.YOLOE("yoloe-11n-seg.yaml")  # the packaged yaml: random weights, offline
     return model, int(model.model.model[-1].embed)
 
@@ -248,6 +253,9 @@ def gdino_sam_dirs(offline_env, tmp_path_factory):
     """Tiny random GroundingDINO and SAM checkpoints written with save_pretrained."""
     pytest.importorskip("torch", reason="torch is not importable")
     tf = pytest.importorskip("transformers", reason="transformers is not importable")
+    import torch
+
+    torch.manual_seed(0)  # random weights, the same every run
     root = tmp_path_factory.mktemp("hf")
     (root / "tok").mkdir()
     (root / "tok" / "vocab.txt").write_text("\n".join(VOCAB) + "\n")
