@@ -159,6 +159,12 @@ class Perception:
         # carrot), a cut view replaces a cut one only if it shows more of the object,
         # and never a whole one.
         radius = None
+        if truncated:
+            host = _host(sosg, geom, prop.attributes.get("colour"))
+            if host is not None:
+                # A cut-off sliver of the same colour inside a whole object's footprint
+                # (a plate's rim at the image border) is part of that object.
+                return host.id, False
         twin = _twin(sosg, geom, prop.label, truncated)
         if twin is not None:
             twin_cut = _cut(twin)
@@ -258,6 +264,21 @@ def _complete_round(obs: Observation, mask: np.ndarray, geom: ObjectGeometry,
 def _span(extents_m) -> float:
     """Largest horizontal extent, metres."""
     return float(max(extents_m[0], extents_m[1]))
+
+
+def _host(sosg: SOSG, geom: ObjectGeometry, colour):
+    """A whole-seen, larger node of ``colour`` whose footprint holds ``geom``'s centre."""
+    if not colour:
+        return None
+    span = _span(geom.extents_m)
+    for n in sosg.nodes():
+        if _cut(n) or n.physical.colour != colour:
+            continue
+        other = _span(n.kinematic.extents_m)
+        d = float(np.linalg.norm(n.position_m[:2] - geom.centroid_m[:2]))
+        if other > 1.5 * span and d <= 0.5 * other:
+            return n
+    return None
 
 
 def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool):
