@@ -117,14 +117,12 @@ def _frames(seeds: int, width: int, height: int):
 
 def _in_view(obs, point_m, margin: float = 0.1) -> bool:
     """Whether a base-frame point projects inside the image, ``margin`` of it from the edge."""
-    from unimanip.geometry import invert
+    from unimanip.motion.views import project
 
-    p = invert(obs.base_T_camera) @ np.append(point_m, 1.0)
-    if p[2] <= 0:
-        return False
-    u, v, _ = obs.intrinsics.K @ (p[:3] / p[2])
+    uv = project(obs.base_T_camera, obs.intrinsics.K, point_m)
     w, h = obs.intrinsics.width, obs.intrinsics.height
-    return margin * w <= u <= (1 - margin) * w and margin * h <= v <= (1 - margin) * h
+    return uv is not None and margin * w <= uv[0] <= (1 - margin) * w \
+        and margin * h <= uv[1] <= (1 - margin) * h
 
 
 def _timed(fn, *args, **kwargs):

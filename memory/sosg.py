@@ -158,20 +158,21 @@ def _as_unit(x: Any, what: str) -> float:
     return v
 
 
-def _as_role(r: Any) -> Role:
+def _as_enum(value: Any, enum_type, what: str):
+    """``enum_type(value)``, or an SOSGError listing the valid values."""
     try:
-        return Role(r)
+        return enum_type(value)
     except ValueError:
-        raise SOSGError(f"unknown role {r!r}; valid roles: "
-                        f"{', '.join(x.value for x in Role)}") from None
+        raise SOSGError(f"unknown {what} {value!r}; valid {what}s: "
+                        f"{', '.join(x.value for x in enum_type)}") from None
+
+
+def _as_role(r: Any) -> Role:
+    return _as_enum(r, Role, "role")
 
 
 def _as_relation(r: Any) -> Relation:
-    try:
-        return Relation(r)
-    except ValueError:
-        raise SOSGError(f"unknown relation {r!r}; valid relations: "
-                        f"{', '.join(x.value for x in Relation)}") from None
+    return _as_enum(r, Relation, "relation")
 
 
 def normalise_category(category: str) -> str:

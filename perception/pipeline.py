@@ -16,8 +16,8 @@ Several frames (the scan views) fold into one graph. An object cut by an image b
 is still inserted, but it does not overwrite a node an earlier, uncut view estimated.
 
 Grounding a referring expression ("the left plate", "the bowl next to the banana") on the
-graph is :meth:`Perception.ground`: one node, or an ambiguity or absence that says what
-was seen, never a guess.
+graph is :func:`unimanip.perception.grounding.ground`: one node, or an ambiguity or
+absence that says what was seen, never a guess.
 """
 
 from __future__ import annotations
@@ -215,14 +215,6 @@ class Perception:
             if overlap > best_overlap:
                 best, best_overlap = cand.mask, overlap
         return best if best_overlap >= 0.5 else None
-
-    # --- grounding -----------------------------------------------------------------
-
-    def ground(self, text: str, sosg: SOSG):
-        """Resolve a referring expression on the graph (see :mod:`unimanip.perception.query`)."""
-        from unimanip.perception.grounding import ground
-
-        return ground(text, sosg)
 
 
 def _default_role(category: str) -> Role:

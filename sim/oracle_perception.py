@@ -18,10 +18,10 @@ from unimanip.perception.types import Proposal
 from unimanip.sim.embodiment import SimEmbodiment
 
 
-# The object library's geometry kinds, in the perception shape classes the SOSG uses.
-_SHAPE_CLASS = {"sphere": "sphere", "ellipsoid": "sphere", "elongated": "elongated",
-                "box": "box", "plate": "flat_disc", "bowl": "open_top_concave",
-                "basket": "open_top_concave"}
+SHAPE_CLASS = {"sphere": "sphere", "ellipsoid": "sphere", "elongated": "elongated",
+               "box": "box", "plate": "flat_disc", "bowl": "open_top_concave",
+               "basket": "open_top_concave"}
+"""The object library's geometry kinds as the perception shape classes the SOSG uses."""
 
 
 class OracleDetector:
@@ -70,6 +70,6 @@ class OracleDetector:
                 attributes={"ground_truth": True, "instance_id": instance_id,
                             "occluded": bool((mask & near_robot).any()),
                             "colour": obj.spec.colour,
-                            "shape": _SHAPE_CLASS.get(obj.spec.shape, "unknown"),
+                            "shape": SHAPE_CLASS.get(obj.spec.shape, "unknown"),
                             "material": obj.spec.material}))
         return out

@@ -323,8 +323,7 @@ def test_object_in_or_on_a_container_is_its_own_candidate(scene, obj, container,
 
 
 from layouts import LIBRARY_LAYOUT  # noqa: E402
-SHAPE_OF = {"sphere": "sphere", "ellipsoid": "sphere", "elongated": "elongated", "box": "box",
-            "plate": "flat_disc", "bowl": "open_top_concave", "basket": "open_top_concave"}
+from unimanip.sim.oracle_perception import SHAPE_CLASS as SHAPE_OF  # noqa: E402
 
 
 def test_every_library_object_is_found_with_its_colour_and_shape(small_config):

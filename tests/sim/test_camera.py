@@ -32,13 +32,6 @@ SMALL = d435_intrinsics(160, 120)
 MEDIUM = d435_intrinsics(320, 240)
 
 
-@pytest.fixture(scope="module")
-def client():
-    cid = p.connect(p.DIRECT)
-    yield cid
-    p.disconnect(cid)
-
-
 @pytest.fixture
 def bodies(client):
     """Makes visual-only bodies in ``client`` and removes them after the test."""

@@ -50,13 +50,6 @@ PAPER_NAMES = {
 # --------------------------------------------------------------------------- fixtures
 
 
-@pytest.fixture(scope="module")
-def client():
-    cid = p.connect(p.DIRECT)
-    yield cid
-    p.disconnect(cid)
-
-
 @pytest.fixture
 def world(client):
     """A fresh world: plane at z = 0, gravity, 240 Hz. Returns the client id."""
