@@ -1,0 +1,1 @@
+"""Brains: the ``rule`` default, and ``openai`` / ``hf`` for real models."""
