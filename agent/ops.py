@@ -91,6 +91,9 @@ class Plan(BaseModel):
     ops: list[Op] = Field(default_factory=list)
     refusal: Optional[str] = Field(
         None, description="Set (and ops empty) when the command cannot be done here: why.")
+    missing: list[str] = Field(
+        default_factory=list, description="With a refusal: the phrases that matched no object "
+        "in the scene graph (the agent may look again before giving up).")
     rationale: str = ""
 
     @field_validator("refusal")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Optional
+from typing import Any, Callable, ClassVar, Optional
 
 import numpy as np
 from pydantic import BaseModel, ValidationError
@@ -28,10 +28,6 @@ log = logging.getLogger(__name__)
 
 class ToolArgumentError(UniManipError):
     """A tool was called with arguments that do not fit its schema or the scene."""
-
-
-class ToolFailure(str):
-    """Short failure kinds a tool reports (the reflect step maps them to a diagnosis)."""
 
 
 @dataclass
@@ -61,12 +57,20 @@ class ToolContext:
     kinematics: Any
     """:class:`unimanip.motion.kinematics.RobotKinematics` of ``body.spec``."""
     planner: Any
-    """:class:`unimanip.motion.planner.MotionPlanner` (configured for the variant)."""
+    """:class:`unimanip.tools.motion_support.MotionService`: f_plan, configured for the
+    variant (CFP on or off, relaxed or strict IK)."""
     sosg: SOSG
-    observation: Optional[Observation] = None
-    """The frame the occupancy is built from (the latest perception's overview)."""
+    frames: list[Observation] = field(default_factory=list)
+    """The wrist frames of the latest perception (and the tools' own looks): a motion's
+    occupancy is built from the one that sees its goal best."""
+    refresh: Optional[Callable[[Observation], Any]] = None
+    """Re-perceive one frame into ``sosg`` (the agent's perception), for a closer look."""
     holding: Optional[str] = None
     """Node id the gripper holds, as far as the agent knows."""
+    held_hang_m: float = 0.0
+    """How far the held object reaches below the tcp, metres."""
+    motions: list[dict[str, Any]] = field(default_factory=list)
+    """One summary per executed trajectory (what, duration, waypoints, relaxed IK)."""
     speed_scale: float = 0.4
     """Fraction of joint speed limits for free motion."""
     carry_speed_scale: float = 0.12
@@ -74,8 +78,11 @@ class ToolContext:
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     events: list[str] = field(default_factory=list)
     """Human-readable lines of what the tools did (the trace keeps them)."""
-    stop_requested: Any = None
-    """Callable returning True when the user asked to stop (Ctrl-C)."""
+    stop_requested: Optional[Callable[[], bool]] = None
+    """Returns True when the user asked to stop (Ctrl-C); checked between motions."""
+
+    def should_stop(self) -> bool:
+        return bool(self.stop_requested and self.stop_requested())
 
     def log(self, line: str) -> None:
         self.events.append(line)

@@ -52,6 +52,9 @@ class RobotSpec:
     """Largest opening between the finger pads, metres."""
     gripper_max_force_n: float = 100.0
     """Rated grip force, newtons."""
+    fingertip_past_tcp_m: float = 0.025
+    """How far the finger pads reach past the tcp along its approach axis (+z), metres.
+    Tools keep the fingertips this much plus a margin above the table."""
     home_q: tuple[float, ...] = ()
     """A compact, collision-free rest configuration, radians."""
     observe_q: tuple[float, ...] = ()

@@ -1,0 +1,270 @@
+"""The ``rule`` brain: the embedded, offline, deterministic default.
+
+- **plan**: the command grammar (:mod:`unimanip.agent.brains.grammar`) gives clauses;
+  each noun phrase is grounded on the SOSG (:func:`unimanip.perception.grounding.ground`);
+  a ``place`` clause becomes ``move_to(X, grasp)`` then ``move_to(Y, release, relation)``,
+  each with its expected post-condition. A phrase that matches nothing, an ambiguous
+  phrase, or a sentence outside the grammar is a refusal that says why (never a guess).
+- **verify**: the measured evidence is the verdict (the rule brain has no eyes of its
+  own beyond the re-perception the verifier already did).
+- **reflect**: diagnosis rules over the failed op, the tool's report and the verdict;
+  then a repair from a fixed ladder of strategies per diagnosis (re-approach, grasp
+  lower, open wider, turn the grasp, re-grasp where the object now lies), or a replan
+  for divergences that invalidate the plan (target moved, object not found). A
+  strategy that worked before for the same failure (retrieved experience, "preferred:
+  strategy=...") is tried first.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Optional
+
+import numpy as np
+
+from unimanip.agent.brains.base import PlanRequest, ReflectRequest, VerifyRequest
+from unimanip.agent.brains.grammar import CommandParseError, parse_command
+from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Plan, Reflection, Verdict
+from unimanip.memory.sosg import SOSG, Node, Role
+from unimanip.perception.grounding import ground
+
+MOVED_M = 0.03
+"""A re-observed object this far from where the plan assumed has moved, metres."""
+
+STRATEGIES: dict[Diagnosis, tuple[str, ...]] = {
+    Diagnosis.MISSED_GRASP: ("reapproach", "lower", "wider"),
+    Diagnosis.GRASP_SLIP: ("regrasp_lower", "regrasp_wider", "regrasp"),
+    Diagnosis.PLACEMENT_ERROR: ("regrasp_replace",),
+    Diagnosis.COLLISION: ("reapproach", "turn"),
+    Diagnosis.UNREACHABLE: ("turn",),
+}
+"""Repair ladders, tried in order (attempt k uses entry k), most likely first."""
+
+
+class RuleBrain:
+    name = "rule"
+
+    # -- plan ----------------------------------------------------------------------------
+
+    def plan(self, request: PlanRequest) -> Plan:
+        try:
+            clauses = parse_command(request.command)
+        except CommandParseError as exc:
+            return Plan(refusal=str(exc))
+        sosg = request.sosg
+        ops: list[Op] = []
+        missing: list[str] = []
+        problems: list[str] = []
+        for c in clauses:
+            x = _ground(c.target, sosg, missing, problems)
+            y = _ground(c.reference, sosg, missing, problems) if c.kind == "place" else None
+            if x is None or (c.kind == "place" and y is None):
+                continue
+            if y is not None and x.id == y.id:
+                problems.append(f"'{c.target}' and '{c.reference}' are the same object ({x.id})")
+                continue
+            ops.append(grasp_op(x, why=f"pick up {c.target}"))
+            if y is not None:
+                rel = _relation(c.relation, y)
+                ops.append(release_op(x, y, rel, why=f"put {c.target} {rel} {c.reference}"))
+        if missing or problems:
+            return Plan(refusal="; ".join(problems + [f"nothing matches '{m}'" for m in missing
+                                                      if not any(m in p for p in problems)]),
+                        missing=missing)
+        return Plan(ops=ops, rationale=f"{len(clauses)} clause(s): "
+                    + "; ".join(c.text for c in clauses))
+
+    # -- verify --------------------------------------------------------------------------
+
+    def verify(self, request: VerifyRequest) -> Verdict:
+        return request.evidence
+
+    # -- reflect -------------------------------------------------------------------------
+
+    def reflect(self, request: ReflectRequest) -> Reflection:
+        op, sosg = request.op, request.sosg
+        diag = diagnose(request)
+        subject_id = _subject(op)
+        if diag in (Diagnosis.TARGET_MOVED, Diagnosis.NOT_FOUND, Diagnosis.UNKNOWN):
+            return Reflection(diagnosis=diag, action="replan",
+                              explanation=_why(diag, request) + "; replanning from the revised "
+                              "scene graph")
+        ladder = list(STRATEGIES.get(diag, ()))
+        preferred = _preferred(request.experience, ladder)
+        if preferred:
+            ladder.remove(preferred)
+            ladder.insert(0, preferred)
+        if request.attempts >= len(ladder):
+            return Reflection(diagnosis=diag, action="give_up",
+                              explanation=f"{_why(diag, request)}; tried {request.attempts} "
+                              f"repair(s) ({', '.join(ladder[:request.attempts])})")
+        strategy = ladder[request.attempts]
+        obj = _find(sosg, subject_id, request) if subject_id else None
+        repair = self._repair(strategy, diag, op, obj, request)
+        if repair is None:
+            return Reflection(diagnosis=diag, action="replan" if obj is None else "give_up",
+                              explanation=f"{_why(diag, request)}; no way to apply "
+                              f"strategy={strategy}")
+        return Reflection(diagnosis=diag, action="repair", repair=repair,
+                          explanation=f"{_why(diag, request)}; strategy={strategy}")
+
+    def _repair(self, strategy: str, diag: Diagnosis, op: Op, obj: Optional[Node],
+                request: ReflectRequest) -> Optional[list[Op]]:
+        args = dict(op.args)
+        is_grasp = bool(args.get("grasp"))
+        if strategy in ("reapproach", "lower", "wider", "turn") and is_grasp:
+            if obj is None:
+                return None
+            args["node"] = obj.id
+            if strategy == "lower":
+                args["lower_m"] = round(min(0.05, float(args.get("lower_m", 0.0)) + 0.01), 4)
+            elif strategy == "wider":
+                args["aperture_m"] = round(min(0.06, obj.kinematic.aperture_m + 0.015), 4)
+            elif strategy == "turn":
+                g = obj.kinematic.grasp_T
+                yaw = math.atan2(g[1, 0], g[0, 0]) if g is not None else obj.kinematic.yaw_rad
+                args["yaw_rad"] = round(math.remainder(yaw + math.pi / 2, 2 * math.pi), 4)
+            return [grasp_op(obj, why=f"repair ({strategy}): grasp {obj.id} again", **_extra(args))]
+        if strategy in ("reapproach", "turn") and not is_grasp:
+            return [op.model_copy(deep=True)]
+        if strategy.startswith("regrasp"):
+            if obj is None:
+                return None
+            extra: dict = {}
+            if strategy == "regrasp_lower":
+                extra["lower_m"] = 0.008
+            elif strategy == "regrasp_wider":
+                extra["aperture_m"] = round(min(0.06, obj.kinematic.aperture_m + 0.015), 4)
+            ops = [grasp_op(obj, why=f"repair ({strategy}): grasp {obj.id} where it lies", **extra)]
+            release = op if args.get("release") else _next_release(request)
+            if release is not None:
+                r = release.model_copy(deep=True)
+                r.expect = [e.model_copy(update={"subject": obj.id}) if e.subject == _subject(op)
+                            else e for e in r.expect]
+                ops.append(r)
+            return ops
+        return None
+
+
+# --------------------------------------------------------------------------- ops
+
+
+def grasp_op(node: Node, why: str = "", **extra) -> Op:
+    return Op(tool="move_to", args={"node": node.id, "grasp": True, **extra},
+              expect=[Expect(kind=ExpectKind.HOLDING, subject=node.id)], why=why)
+
+
+def release_op(obj: Node, ref: Node, relation: str, why: str = "") -> Op:
+    return Op(tool="move_to", args={"node": ref.id, "release": True, "relation": relation},
+              expect=[Expect(kind=ExpectKind(relation), subject=obj.id, reference=ref.id),
+                      Expect(kind=ExpectKind.RELEASED)], why=why)
+
+
+def _extra(args: dict) -> dict:
+    return {k: v for k, v in args.items() if k not in ("node", "grasp", "release")}
+
+
+def _relation(word: str, ref: Node) -> str:
+    if word == "to":
+        return "in" if ref.role is Role.CONTAINER else "near"
+    if word == "in" and ref.role is not Role.CONTAINER:
+        return "on"
+    return word
+
+
+def _ground(phrase: str, sosg: SOSG, missing: list[str], problems: list[str]) -> Optional[Node]:
+    g = ground(phrase, sosg)
+    if g.found:
+        return g.node
+    if g.kind == "not_found":
+        missing.append(phrase)
+        problems.append(f"'{phrase}': {g.message}")
+    else:
+        problems.append(f"'{phrase}' is {g.kind.replace('_', ' ')}: {g.message}")
+    return None
+
+
+# --------------------------------------------------------------------------- reflection
+
+
+def diagnose(request: ReflectRequest) -> Diagnosis:
+    """D_err from the tool's report, the verdict and the revised SOSG."""
+    failure = str(request.tool_output.get("failure", ""))
+    op, sosg = request.op, request.sosg
+    subject = _subject(op)
+    if failure in ("unreachable", "no_path", "limit"):
+        return Diagnosis.UNREACHABLE
+    if failure in ("collision", "blocked"):
+        return Diagnosis.COLLISION
+    if failure == "not_found":
+        return Diagnosis.NOT_FOUND
+    if failure in ("bad_arguments", "not_holding", "holding_other", "bad_target"):
+        return Diagnosis.UNKNOWN
+    if failure == "grasp_slip":
+        return Diagnosis.GRASP_SLIP
+    if failure == "missed_grasp":
+        return Diagnosis.TARGET_MOVED if _moved(sosg, subject, request) else Diagnosis.MISSED_GRASP
+    failed = [k for k, ok in request.verdict.checks.items() if not ok]
+    if any(k.startswith("holding") for k in failed):
+        return Diagnosis.GRASP_SLIP
+    if any(k.split(" ")[1:2] and k.split(" ")[1] in ("in", "on", "near") for k in failed):
+        return Diagnosis.PLACEMENT_ERROR
+    return Diagnosis.UNKNOWN
+
+
+def _subject(op: Op) -> Optional[str]:
+    for e in op.expect:
+        if e.subject:
+            return e.subject
+    return op.args.get("node") if op.args.get("grasp") else None
+
+
+def _moved(sosg: SOSG, node_id: Optional[str], request: ReflectRequest) -> bool:
+    """Whether re-perception put the object somewhere else than the grasp aimed at."""
+    if node_id is None:
+        return False
+    aimed = request.tool_output.get("data", {}).get("grasp_T")
+    obj = _find(sosg, node_id, request)
+    if obj is None:
+        return True
+    if aimed is None:
+        return False
+    return float(np.linalg.norm(np.asarray(aimed)[:2, 3] - obj.position_m[:2])) > MOVED_M
+
+
+def _find(sosg: SOSG, node_id: str, request: ReflectRequest) -> Optional[Node]:
+    """The object ``node_id`` as the revised SOSG has it: itself if still present, else the
+    nearest present node of its category that is not where it was meant to go."""
+    if node_id in sosg and sosg.get(node_id).present:
+        return sosg.get(node_id)
+    if node_id not in sosg:
+        return None
+    lost = sosg.get(node_id)
+    refs = {e.reference for e in request.op.expect if e.reference}
+    same = [n for n in sosg.nodes(category=lost.category) if n.id not in refs]
+    if not same:
+        return None
+    return min(same, key=lambda n: float(np.linalg.norm(n.position_m - lost.position_m)))
+
+
+def _next_release(request: ReflectRequest) -> Optional[Op]:
+    plan = request.tool_output.get("remaining_plan") or []
+    for raw in plan:
+        op = Op.model_validate(raw)
+        if op.args.get("release"):
+            return op
+    return None
+
+
+def _preferred(experience: list[str], ladder: list[str]) -> Optional[str]:
+    for line in experience:
+        m = re.search(r"preferred:.*?strategy=(\w+)", line)
+        if m and m.group(1) in ladder:
+            return m.group(1)
+    return None
+
+
+def _why(diag: Diagnosis, request: ReflectRequest) -> str:
+    msg = request.tool_output.get("message") or request.verdict.reason
+    return f"{diag.value}: {msg}"

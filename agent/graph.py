@@ -1,0 +1,645 @@
+"""The Agent Logic Graph: a LangGraph StateGraph with the five nodes of the paper.
+
+::
+
+    perceive -> plan -> act -> verify -> {act (next op) | reflect | END}
+                  |                         reflect -> {act (repair) | plan (replan) | END}
+                  +-> END (refusal, or no valid plan)
+
+- **perceive** scans the table (:func:`unimanip.perception.scan.scan`) into the SOSG and
+  keeps the frames the occupancy is built from.
+- **plan** asks the brain for operations; every op is validated against the tools'
+  schemas and the SOSG before anything moves, a brain's invalid answer is re-asked with
+  the validation error (bounded), a refusal naming an unseen object gets one more look.
+- **act** runs the current op through its tool (move_to, operate, a plugin).
+- **verify** builds the evidence (:class:`~unimanip.agent.verify.Verifier`) and lets the
+  brain judge it: E_t. Without FDR (variants V1, V2) it is open loop: nothing is checked.
+- **reflect** revises the SOSG to what is observed (a fresh scan), diagnoses D_err with
+  the trace and retrieved experience, and repairs locally, replans, or gives up within
+  the budgets. Every repair's outcome is written to the long-term memory.
+
+The state (:mod:`unimanip.agent.state`) is checkpointed after every node (langgraph's
+sqlite checkpointer when a path is given), so an interrupted episode can be inspected
+and resumed with :meth:`Agent.resume`.
+"""
+
+from __future__ import annotations
+
+import logging
+import sqlite3
+import time
+import uuid
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import numpy as np
+from langgraph.graph import END, START, StateGraph
+from pydantic import ValidationError
+
+from unimanip.agent.brains.base import (Brain, BrainError, BrainOutputError, PlanRequest,
+                                        ReflectRequest, ToolSpec, VerifyRequest)
+from unimanip.agent.config import AgentConfig
+from unimanip.agent.ops import Op, Plan, Reflection, Verdict
+from unimanip.agent.state import AgentState, initial_state
+from unimanip.agent.verify import Verifier
+from unimanip.embodiment import Embodiment, Observation
+from unimanip.errors import UniManipError
+from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation
+from unimanip.motion.ik import RelaxedIKConfig
+from unimanip.motion.kinematics import RobotKinematics
+from unimanip.motion.planner import PlannerConfig
+from unimanip.motion.trajectory import smoothstep_move
+from unimanip.motion.views import look_at, project
+from unimanip.perception.pipeline import Perception
+from unimanip.perception.scan import scan
+from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
+from unimanip.tools.motion_support import MotionService
+from unimanip.tools.move_to import LOOK_HEIGHT_M, rise
+from unimanip.tools.registry import toolset
+
+log = logging.getLogger(__name__)
+
+NODES = ("perceive", "plan", "act", "verify", "reflect")
+
+Event = Callable[[str, dict[str, Any]], None]
+"""Progress callback: (node name, the trace entry it just added)."""
+
+
+class AgentError(UniManipError):
+    """The agent could not be set up (no tools for this robot, bad configuration)."""
+
+
+class Agent:
+    """One robot, one brain, one perception pipeline, the tools, the memory."""
+
+    def __init__(self, body: Embodiment, brain: Brain, perception: Perception,
+                 config: Optional[AgentConfig] = None, tools: Optional[dict[str, Tool]] = None,
+                 memory: Any = None, checkpoint_path: Optional[Path] = None,
+                 on_event: Optional[Event] = None) -> None:
+        self.body = body
+        self.brain = brain
+        self.perception = perception
+        self.config = config or AgentConfig()
+        self.tools = tools if tools is not None else toolset(body)
+        if not self.tools:
+            raise AgentError(f"no tool is available for {body.spec.title}; check the "
+                             "unimanip.tools entry points (`unimanip tools list`)")
+        self.memory = memory
+        self.on_event = on_event
+        self.kin = RobotKinematics(body.spec)
+        cfg = self.config
+        planner_cfg = PlannerConfig(collision_free=cfg.cfp,
+                                    ik=RelaxedIKConfig(strict_only=not cfg.rik))
+        self.motion = MotionService(self.kin, planner_cfg)
+        self.sosg = SOSG()
+        self._stop = False
+        self.ctx = ToolContext(body=body, kinematics=self.kin, planner=self.motion,
+                               sosg=self.sosg, refresh=self._refresh,
+                               speed_scale=cfg.speed_scale,
+                               carry_speed_scale=cfg.carry_speed_scale,
+                               rng=np.random.default_rng(cfg.seed),
+                               stop_requested=lambda: self._stop)
+        self.verifier = Verifier(body, self.sosg, look=self._look,
+                                 reperceive=cfg.reperceive_after_release)
+        self.timings_ms: dict[str, float] = {}
+        """Wall time per category: perception, motion (tools), brain, memory, agent."""
+        self._conn = None
+        if checkpoint_path is not None:
+            from langgraph.checkpoint.sqlite import SqliteSaver
+
+            Path(checkpoint_path).parent.mkdir(parents=True, exist_ok=True)
+            self._conn = sqlite3.connect(str(checkpoint_path), check_same_thread=False)
+            saver = SqliteSaver(self._conn)
+        else:
+            from langgraph.checkpoint.memory import InMemorySaver
+
+            saver = InMemorySaver()
+        self.graph = build_graph(self).compile(checkpointer=saver)
+
+    # -- running ----------------------------------------------------------------------------
+
+    def run(self, command: str, thread_id: Optional[str] = None) -> AgentState:
+        """One episode for ``command``; returns the final state (``status``, ``report``)."""
+        self.thread_id = thread_id or uuid.uuid4().hex[:12]
+        return self._invoke(initial_state(command))
+
+    def resume(self, thread_id: str) -> AgentState:
+        """Continue an interrupted episode from its last checkpoint."""
+        self.thread_id = thread_id
+        snap = self.graph.get_state(self._config())
+        if not snap.values:
+            raise AgentError(f"no checkpoint for run {thread_id!r}")
+        if snap.values.get("sosg"):
+            self._load_sosg(snap.values["sosg"])
+        if not snap.next:
+            return snap.values
+        return self._invoke(None)
+
+    def request_stop(self) -> None:
+        """Stop before the next motion (the op in progress reports ``interrupted``)."""
+        self._stop = True
+
+    def last_state(self) -> AgentState:
+        return self.graph.get_state(self._config()).values
+
+    def close(self) -> None:
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+
+    def _config(self) -> dict:
+        return {"configurable": {"thread_id": self.thread_id}, "recursion_limit": 400}
+
+    def _invoke(self, state) -> AgentState:
+        self._started = time.perf_counter()
+        return self.graph.invoke(state, self._config())
+
+    # -- the five nodes --------------------------------------------------------------------
+
+    def perceive(self, state: AgentState) -> dict:
+        t0 = time.perf_counter()
+        n_frames = self._scan()
+        entry = {"node": "perceive", "objects": len(self.sosg.nodes()), "frames": n_frames,
+                 "backend": self.perception.detector.name,
+                 "ground_truth": bool(self.perception.ground_truth),
+                 "summary": self.sosg.summary_text()}
+        return self._out(state, "perceive", entry, t0)
+
+    def plan(self, state: AgentState) -> dict:
+        t0 = time.perf_counter()
+        budgets = dict(state["budgets"])
+        feedback = state.get("feedback", "")
+        plan, error = self._ask_plan(state["command"], feedback)
+        if plan is not None and plan.refusal and plan.missing and \
+                budgets["looks_for_missing"] < self.config.max_looks_for_missing:
+            # Not seen is not absent: look once more (closer looks included) first.
+            budgets["looks_for_missing"] += 1
+            self._scan()
+            plan, error = self._ask_plan(state["command"], feedback)
+        entry: dict[str, Any] = {"node": "plan", "feedback": feedback}
+        update: dict[str, Any] = {"budgets": budgets, "feedback": ""}
+        if plan is None:
+            entry.update(ok=False, error=error)
+            update.update(status="failed", message=f"no valid plan: {error}")
+        elif plan.refusal:
+            entry.update(ok=False, refusal=plan.refusal, missing=plan.missing)
+            update.update(status="refused", message=plan.refusal)
+        else:
+            ops = [dict(op.model_dump(mode="json"), step=i) for i, op in enumerate(plan.ops)]
+            entry.update(ok=True, ops=[Op.model_validate(_op(o)).text() for o in ops],
+                         rationale=plan.rationale)
+            update.update(plan=ops, pointer=0)
+        return self._out(state, "plan", entry, t0, **update)
+
+    def act(self, state: AgentState) -> dict:
+        t0 = time.perf_counter()
+        raw = state["plan"][state["pointer"]]
+        op = Op.model_validate(_op(raw))
+        tool = self.tools.get(op.tool)
+        self.ctx.events = []
+        n_motions = len(self.ctx.motions)
+        t_tool = time.perf_counter()
+        if tool is None:
+            result = ToolResult(False, f"no tool {op.tool!r}; tools: {', '.join(self.tools)}",
+                                "bad_arguments")
+        else:
+            try:
+                args = tool.prepare(op.args, self.ctx)
+                result = tool.run(args, self.ctx)
+            except ToolArgumentError as exc:
+                result = ToolResult(False, str(exc), "bad_arguments")
+            except UniManipError as exc:
+                result = ToolResult(False, f"{op.tool}: {exc}", "tool_error", moved=True)
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except Exception as exc:  # a plugin's bug must not take the episode down
+                log.exception("tool %s raised", op.tool)
+                result = ToolResult(False, f"tool {op.tool!r} raised {type(exc).__name__}: {exc}",
+                                    "tool_error", moved=True)
+        self._add("motion", t_tool)
+        entry = {"node": "act", "step": raw.get("step"), "op": op.text(), "tool": op.tool,
+                 "args": op.args, "result": _jsonable(result.to_dict()),
+                 "events": list(self.ctx.events), "motions": self.ctx.motions[n_motions:]}
+        return self._out(state, "act", entry, t0, last_result=entry["result"])
+
+    def verify(self, state: AgentState) -> dict:
+        t0 = time.perf_counter()
+        raw = state["plan"][state["pointer"]]
+        op = Op.model_validate(_op(raw))
+        result = _result(state["last_result"])
+        if not self.config.fdr:
+            # Open loop: nothing is checked; a step that could not even start ends the run.
+            verdict = Verdict(success=result.ok or result.moved,
+                              checks={"open loop (no verification)": True},
+                              reason="ok" if (result.ok or result.moved) else result.message)
+        else:
+            t = time.perf_counter()
+            evidence = self.verifier.evidence(op, result)
+            self._add("perception", t)
+            verdict = self._ask_verdict(state["command"], op, evidence)
+        update: dict[str, Any] = {"last_verdict": verdict.model_dump()}
+        pending = state.get("pending_repair")
+        if pending and self.config.fdr:
+            outcome = "success" if verdict.success else "failure"
+            self._remember(state["command"], pending, outcome)
+            refl = [dict(r) for r in state["reflections"]]
+            refl[-1]["outcome"] = outcome
+            update.update(reflections=refl, pending_repair=None)
+        pointer = state["pointer"]
+        if verdict.success:
+            pointer += 1
+            update["pointer"] = pointer
+            if pointer >= len(state["plan"]):
+                update.update(status="succeeded", message="every operation verified" if
+                              self.config.fdr else "every operation executed (open loop)")
+        elif not self.config.fdr:
+            update.update(status="failed", message=f"step failed: {verdict.reason}")
+        entry = {"node": "verify", "step": raw.get("step"), "op": op.text(),
+                 "verdict": verdict.model_dump()}
+        return self._out(state, "verify", entry, t0, **update)
+
+    def reflect(self, state: AgentState) -> dict:
+        t0 = time.perf_counter()
+        cfg = self.config
+        budgets = {**state["budgets"], "repairs": dict(state["budgets"]["repairs"])}
+        raw = state["plan"][state["pointer"]]
+        op = Op.model_validate(_op(raw))
+        step = str(raw.get("step", state["pointer"]))
+        result = state["last_result"] or {}
+        verdict = Verdict.model_validate(state["last_verdict"])
+        entry: dict[str, Any] = {"node": "reflect", "step": raw.get("step"), "op": op.text()}
+        reflections = [dict(r) for r in state["reflections"]]
+        pending = state.get("pending_repair")
+        if pending:  # the repair itself failed: remember that before trying anything else
+            self._remember(state["command"], pending, "failure")
+            reflections[-1]["outcome"] = "failure"
+        if budgets["reflections"] >= cfg.max_reflections:
+            msg = f"gave up: {cfg.max_reflections} reflections used; last failure: {verdict.reason}"
+            entry.update(action="give_up", explanation=msg)
+            return self._out(state, "reflect", entry, t0, budgets=budgets, status="failed",
+                             message=msg, reflections=reflections, pending_repair=None)
+        budgets["reflections"] += 1
+        # G_ref: revise the SOSG to what is observed before diagnosing.
+        if result.get("moved") or result.get("failure") in ("not_found", "missed_grasp"):
+            self._revise_after_failure()
+        attempts = budgets["repairs"].get(step, 0)
+        remaining = [_op(o) for o in state["plan"][state["pointer"] + 1:]]
+        experience = self._recall(state["command"], op, result, verdict)
+        request = ReflectRequest(command=state["command"], op=op, verdict=verdict,
+                                 trace=state["trace"][-8:], sosg=self.sosg,
+                                 tools=self._specs(), experience=experience, attempts=attempts,
+                                 tool_output={**result, "remaining_plan": remaining},
+                                 image=self._image())
+        reflection = self._ask_reflection(request)
+        if reflection.action == "repair" and attempts >= cfg.max_repairs_per_op:
+            reflection = Reflection(diagnosis=reflection.diagnosis, action="give_up",
+                                    explanation=f"{reflection.explanation}; but this step was "
+                                    f"already repaired {attempts} time(s)")
+        if reflection.action == "replan" and budgets["replans"] >= cfg.max_replans:
+            reflection = Reflection(diagnosis=reflection.diagnosis, action="give_up",
+                                    explanation=f"{reflection.explanation}; but the replanning "
+                                    f"budget ({cfg.max_replans}) is spent")
+        record = {"step": raw.get("step"), "op": op.text(), "tool": op.tool,
+                  "diagnosis": reflection.diagnosis.value, "action": reflection.action,
+                  "repair": [o.text() for o in reflection.repair],
+                  "explanation": reflection.explanation, "outcome": None}
+        reflections.append(record)
+        entry.update(diagnosis=reflection.diagnosis.value, action=reflection.action,
+                     repair=record["repair"], explanation=reflection.explanation,
+                     experience=experience)
+        update: dict[str, Any] = {"budgets": budgets, "reflections": reflections,
+                                  "pending_repair": None}
+        if reflection.action == "repair":
+            budgets["repairs"][step] = attempts + 1
+            new = [dict(o.model_dump(mode="json"), step=raw.get("step")) for o in reflection.repair]
+            plan = state["plan"][:state["pointer"]] + new + state["plan"][state["pointer"] + 1:]
+            update.update(plan=plan, pending_repair={**record, "scene": self._scene_line()})
+        elif reflection.action == "replan":
+            budgets["replans"] += 1
+            update.update(feedback=f"replanning after {reflection.diagnosis.value}: "
+                          f"{reflection.explanation}")
+            # A replan's outcome is the new plan's: nothing to store for the step itself.
+        else:
+            self._remember(state["command"], {**record, "scene": self._scene_line()}, "failure")
+            update.update(status="failed", message=f"gave up: {reflection.explanation}")
+        return self._out(state, "reflect", entry, t0, **update)
+
+    # -- routing ---------------------------------------------------------------------------
+
+    @staticmethod
+    def after_plan(state: AgentState) -> str:
+        return "act" if state.get("status") == "running" and state.get("plan") else END
+
+    @staticmethod
+    def after_verify(state: AgentState) -> str:
+        if state.get("status") != "running":
+            return END
+        verdict = state.get("last_verdict") or {}
+        return "act" if verdict.get("success") else "reflect"
+
+    @staticmethod
+    def after_reflect(state: AgentState) -> str:
+        if state.get("status") != "running":
+            return END
+        last = state["reflections"][-1] if state.get("reflections") else {}
+        return {"repair": "act", "replan": "plan"}.get(last.get("action"), END)
+
+    # -- brains, validated ---------------------------------------------------------------------
+
+    def _specs(self) -> list[ToolSpec]:
+        return [t.spec() for t in self.tools.values()]
+
+    def _ask_plan(self, command: str, feedback: str) -> tuple[Optional[Plan], str]:
+        t = time.perf_counter()
+        req = PlanRequest(command=command, sosg=self.sosg, tools=self._specs(),
+                          experience=self._recall_task(command), image=self._image(),
+                          feedback=feedback)
+        error = ""
+        try:
+            for _ in range(self.config.max_brain_retries + 1):
+                try:
+                    plan = _validated(self.brain.plan(req), Plan)
+                except BrainOutputError as exc:
+                    error = str(exc)
+                else:
+                    problems = self.validate_plan(plan)
+                    if not problems:
+                        return plan, ""
+                    error = "; ".join(problems)
+                log.info("brain %s gave an invalid plan: %s", self.brain.name, error)
+                req.feedback = (f"{feedback}\n" if feedback else "") + \
+                    f"Your previous answer was refused: {error}"
+            return None, f"{self.brain.name} gave no valid plan after " \
+                f"{self.config.max_brain_retries + 1} attempt(s); last problem: {error}"
+        except BrainError as exc:
+            return None, str(exc)
+        finally:
+            self._add("brain", t)
+
+    def validate_plan(self, plan: Plan) -> list[str]:
+        """Every op names a tool of this robot, its arguments fit the schema and name
+        nodes that exist, and its post-conditions name nodes that exist."""
+        if plan.refusal:
+            return []
+        problems = []
+        for i, op in enumerate(plan.ops):
+            tool = self.tools.get(op.tool)
+            if tool is None:
+                problems.append(f"op {i}: unknown tool {op.tool!r} (tools: {', '.join(self.tools)})")
+                continue
+            try:
+                tool.prepare(op.args, self.ctx)
+            except ToolArgumentError as exc:
+                problems.append(f"op {i}: {exc}")
+            for e in op.expect:
+                for nid in (e.subject, e.reference):
+                    if nid and nid != ROBOT_ID and nid not in self.sosg:
+                        problems.append(f"op {i}: post-condition names unknown node {nid!r}")
+        return problems
+
+    def _ask_verdict(self, command: str, op: Op, evidence: Verdict) -> Verdict:
+        t = time.perf_counter()
+        req = VerifyRequest(command=command, op=op, evidence=evidence, sosg=self.sosg,
+                            image=self._image())
+        try:
+            for _ in range(self.config.max_brain_retries + 1):
+                try:
+                    return _validated(self.brain.verify(req), Verdict)
+                except BrainOutputError as exc:
+                    req.feedback = f"Your previous answer was refused: {exc}"
+        except BrainError as exc:
+            log.warning("brain verify failed (%s); using the measured evidence", exc)
+        finally:
+            self._add("brain", t)
+        return evidence
+
+    def _ask_reflection(self, req: ReflectRequest) -> Reflection:
+        t = time.perf_counter()
+        error = ""
+        try:
+            for _ in range(self.config.max_brain_retries + 1):
+                try:
+                    refl = _validated(self.brain.reflect(req), Reflection)
+                except BrainOutputError as exc:
+                    error = str(exc)
+                else:
+                    problems = self.validate_plan(Plan(ops=refl.repair)) if refl.repair else []
+                    if not problems:
+                        return refl
+                    error = "; ".join(problems)
+                req.feedback = f"Your previous answer was refused: {error}"
+        except BrainError as exc:
+            error = str(exc)
+        finally:
+            self._add("brain", t)
+        from unimanip.agent.ops import Diagnosis
+
+        return Reflection(diagnosis=Diagnosis.UNKNOWN, action="give_up",
+                          explanation=f"{self.brain.name} gave no valid reflection: {error}")
+
+    # -- perception and the SOSG ------------------------------------------------------------
+
+    def _scan(self) -> int:
+        t = time.perf_counter()
+        res = rise(self.ctx)
+        if res is not None:
+            log.info("could not rise before scanning: %s", res.message)
+        out = scan(self.body, self.perception, sosg=self.sosg)
+        self.ctx.frames = list(out.frames)
+        self._add("perception", t)
+        return len(out.frames)
+
+    def _refresh(self, obs: Observation):
+        t = time.perf_counter()
+        res = self.perception.perceive(obs, sosg=self.sosg)
+        self._add("perception", t)
+        return res
+
+    def _look(self, point_m: np.ndarray) -> Optional[float]:
+        """Look down at ``point_m`` and fold the frame in; the frame's stamp, or None."""
+        q = self.body.observe().joint_positions
+        try:
+            view = look_at(self.kin, np.asarray(point_m) * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
+                           tilt_rad=0.0, yaw_rad=0.0)
+        except UniManipError as exc:
+            log.info("no look at %s: %s", np.round(point_m, 3).tolist(), exc)
+            return None
+        rise(self.ctx)
+        self.body.follow_joint_trajectory(smoothstep_move(
+            self.body.observe().joint_positions, view.q, self.body.spec.velocity_limits,
+            self.config.speed_scale))
+        obs = self.body.observe()
+        self.ctx.frames.append(obs)
+        self._refresh(obs)
+        self.sosg.relations_from_geometry(obs.stamp_s)
+        return obs.stamp_s
+
+    def _revise_after_failure(self) -> None:
+        """G_ref: rescan; what should be in view but was not seen is marked gone, and a
+        gripper that reads empty holds nothing."""
+        obs = self.body.observe()
+        if obs.gripper_opening_m < 0.002 and self.ctx.holding:
+            self.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
+            self.ctx.holding = None
+        stamp = obs.stamp_s
+        self._scan()
+        for node in self.sosg.nodes():
+            if node.last_seen_s >= stamp or node.id == self.ctx.holding:
+                continue
+            if any(_in_view(f, node.position_m) for f in self.ctx.frames):
+                self.sosg.mark_absent(node.id, self.body.observe().stamp_s, source="reflect")
+        self.sosg.relations_from_geometry(self.body.observe().stamp_s)
+
+    def _load_sosg(self, data: dict) -> None:
+        fresh = SOSG.from_dict(data)
+        self.sosg.__dict__.update(fresh.__dict__)
+
+    def _image(self) -> Optional[np.ndarray]:
+        return self.ctx.frames[-1].rgb if self.ctx.frames else None
+
+    def _scene_line(self) -> str:
+        return ", ".join(f"{n.id}" for n in self.sosg.nodes())[:400]
+
+    # -- memory ------------------------------------------------------------------------------
+
+    def _recall(self, command: str, op: Op, result: dict, verdict: Verdict) -> list[str]:
+        if self.memory is None or not self.config.memory:
+            return []
+        t = time.perf_counter()
+        try:
+            failure = result.get("failure") or "verification"
+            query = f"{command} | {op.text()} | {failure}"
+            lines = [r.text() for r in self.memory.retrieve(query, k=4, tool=op.tool)]
+            from unimanip.agent.brains.rule import diagnose  # the same rules name the class
+
+            diag = diagnose(ReflectRequest(command, op, verdict, [], self.sosg, [],
+                                           tool_output=result)).value
+            best = self.memory.preferred_repair(diag, op.tool, query=query)
+            if best:
+                lines.insert(0, f"preferred: {best} (worked before for {diag})")
+            return lines
+        except UniManipError as exc:
+            log.warning("memory recall failed: %s", exc)
+            return []
+        finally:
+            self._add("memory", t)
+
+    def _recall_task(self, command: str) -> list[str]:
+        if self.memory is None or not self.config.memory:
+            return []
+        t = time.perf_counter()
+        try:
+            return [r.text() for r in self.memory.retrieve(command, k=3)]
+        except UniManipError as exc:
+            log.warning("memory recall failed: %s", exc)
+            return []
+        finally:
+            self._add("memory", t)
+
+    def _remember(self, command: str, record: dict, outcome: str) -> None:
+        if self.memory is None or not self.config.memory or outcome not in ("success", "failure"):
+            return
+        t = time.perf_counter()
+        try:
+            from unimanip.memory.experience import Experience
+
+            strategy = ""
+            if "strategy=" in record.get("explanation", ""):
+                strategy = record["explanation"].split("strategy=")[1].split()[0].strip(";,")
+            repair = f"strategy={strategy}; " if strategy else ""
+            repair += "; ".join(record.get("repair") or []) or record.get("action", "")
+            self.memory.add(Experience(task=command, op=record["op"], tool=record["tool"],
+                                       diagnosis=record["diagnosis"], repair=repair,
+                                       outcome=outcome, scene=record.get("scene", ""),
+                                       robot=self.body.spec.name))
+        except (UniManipError, ValidationError) as exc:
+            log.warning("could not store the experience: %s", exc)
+        finally:
+            self._add("memory", t)
+
+    # -- bookkeeping -------------------------------------------------------------------------
+
+    def _add(self, key: str, t0: float) -> None:
+        self.timings_ms[key] = self.timings_ms.get(key, 0.0) + (time.perf_counter() - t0) * 1e3
+
+    def _out(self, state: AgentState, node: str, entry: dict, t0: float, **update) -> dict:
+        entry = _jsonable({**entry, "t_wall_s": round(time.perf_counter() - self._started, 3),
+                           "t_robot_s": round(float(self.body.observe().stamp_s), 3)})
+        t = time.perf_counter()
+        update.update(trace=[*state.get("trace", []), entry],
+                      nodes_visited=[*state.get("nodes_visited", []), node],
+                      sosg=self.sosg.to_dict(),
+                      occupancy={"frames": len(self.ctx.frames),
+                                 "collision_free": self.motion.collision_free})
+        self._add("snapshot", t)
+        self.timings_ms["visits"] = self.timings_ms.get("visits", 0) + 1
+        self.timings_ms["node_total"] = self.timings_ms.get("node_total", 0.0) + \
+            (time.perf_counter() - t0) * 1e3
+        if self.on_event is not None:
+            try:
+                self.on_event(node, entry)
+            except Exception:  # a progress display must never break the run
+                log.exception("progress callback failed")
+        return update
+
+
+def build_graph(agent: Agent) -> StateGraph:
+    """The five-node StateGraph over ``agent``'s node functions (not compiled)."""
+    g = StateGraph(AgentState)
+    for name in NODES:
+        g.add_node(name, getattr(agent, name))
+    g.add_edge(START, "perceive")
+    g.add_edge("perceive", "plan")
+    g.add_conditional_edges("plan", agent.after_plan, {"act": "act", END: END})
+    g.add_edge("act", "verify")
+    g.add_conditional_edges("verify", agent.after_verify,
+                            {"act": "act", "reflect": "reflect", END: END})
+    g.add_conditional_edges("reflect", agent.after_reflect,
+                            {"act": "act", "plan": "plan", END: END})
+    return g
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _op(raw: dict) -> dict:
+    return {k: v for k, v in raw.items() if k != "step"}
+
+
+def _result(d: Optional[dict]) -> ToolResult:
+    d = d or {}
+    return ToolResult(ok=bool(d.get("ok")), message=d.get("message", ""),
+                      failure=d.get("failure", ""), data=d.get("data", {}),
+                      moved=bool(d.get("moved")))
+
+
+def _validated(value, model):
+    """A brain's answer as ``model``; BrainOutputError for anything else."""
+    if isinstance(value, model):
+        return value
+    try:
+        return model.model_validate(value)
+    except ValidationError as exc:
+        raise BrainOutputError(f"not a valid {model.__name__}: {exc.errors()[0]['msg']}",
+                               raw=str(value)[:2000]) from None
+
+
+def _in_view(obs: Observation, point_m: np.ndarray, margin: float = 0.08) -> bool:
+    uv = project(obs.base_T_camera, obs.intrinsics.K, point_m)
+    if uv is None:
+        return False
+    w, h = obs.intrinsics.width, obs.intrinsics.height
+    # The bottom band of the image is behind the fingers: not "in view".
+    return margin * w <= uv[0] <= (1 - margin) * w and margin * h <= uv[1] <= 0.75 * h
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        return x.item()
+    return x

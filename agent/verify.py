@@ -1,0 +1,121 @@
+"""F_verify: the evidence for an operation's post-conditions (section IV-D.1).
+
+Two modalities, both from the robot's own sensing:
+
+- *geometric consistency*: the tool's report (did the motion arrive, what did the
+  gripper read after closing and after lifting), proprioception now (gripper opening:
+  holding or not; tcp pose against the op's goal within tolerance);
+- *visual-semantic consistency*: for placements, re-perceive the destination and check
+  that the SOSG transitioned as expected (the object ``in`` / ``on`` / ``near`` the
+  reference, and seen there in the new frame).
+
+The result is a :class:`~unimanip.agent.ops.Verdict` with one named check per
+condition; the brain's ``verify`` has the last word (the rule brain takes the evidence).
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Callable, Optional
+
+import numpy as np
+
+from unimanip.agent.ops import Expect, ExpectKind, Op, Verdict
+from unimanip.embodiment import Embodiment, Observation
+from unimanip.geometry import rotation_angle
+from unimanip.memory.sosg import SOSG, Relation
+from unimanip.tools.base import ToolResult
+
+log = logging.getLogger(__name__)
+
+HOLD_MIN_OPENING_M = 0.002
+"""A closed gripper reading below this holds nothing, metres."""
+POSE_TOL_M = 0.02
+POSE_TOL_RAD = 0.1
+_REL = {ExpectKind.IN: Relation.IN, ExpectKind.ON: Relation.ON, ExpectKind.NEAR: Relation.NEAR}
+
+
+class Verifier:
+    """Builds the evidence for one op. ``look`` re-perceives around a point (F_b) and
+    returns the stamp of the new observation (None when no look was possible)."""
+
+    def __init__(self, body: Embodiment, sosg: SOSG,
+                 look: Optional[Callable[[np.ndarray], Optional[float]]] = None,
+                 reperceive: bool = True) -> None:
+        self.body = body
+        self.sosg = sosg
+        self.look = look
+        self.reperceive = reperceive
+
+    def evidence(self, op: Op, result: ToolResult) -> Verdict:
+        checks: dict[str, bool] = {"tool succeeded": bool(result.ok)}
+        measures: dict[str, float] = {}
+        reasons: list[str] = [] if result.ok else [result.message or "the tool failed"]
+        obs = self.body.observe()
+        measures["gripper_opening_m"] = float(obs.gripper_opening_m)
+        stamp: Optional[float] = None
+        for e in op.expect:
+            name = e.text()
+            if e.kind is ExpectKind.HOLDING:
+                ok = obs.gripper_opening_m >= HOLD_MIN_OPENING_M
+                lifted = result.data.get("opening_lifted_m")
+                ok = ok and (lifted is None or lifted >= HOLD_MIN_OPENING_M) and result.ok
+                checks[name] = bool(ok)
+                if not ok:
+                    reasons.append(f"not holding {e.subject}: gripper reads "
+                                   f"{obs.gripper_opening_m * 1000:.1f} mm")
+            elif e.kind is ExpectKind.RELEASED:
+                ok = obs.gripper_opening_m > 0.8 * self.body.spec.gripper_max_width_m or \
+                    not result.ok
+                checks[name] = bool(ok)
+            elif e.kind is ExpectKind.POSE_REACHED:
+                ok, err_m, err_rad = _pose_reached(obs, result)
+                measures.update(pose_err_m=err_m, pose_err_rad=err_rad)
+                checks[name] = ok
+                if not ok:
+                    reasons.append(f"tcp {err_m * 100:.1f} cm / {err_rad:.2f} rad from its goal")
+            elif e.kind in _REL:
+                if not result.ok:
+                    checks[name] = False
+                    continue
+                if stamp is None and self.reperceive and self.look is not None:
+                    ref = self.sosg.get(e.reference).position_m if e.reference in self.sosg \
+                        else None
+                    stamp = self.look(ref) if ref is not None else None
+                ok, why = self._relation(e, stamp)
+                checks[name] = ok
+                if not ok:
+                    reasons.append(why)
+            elif e.kind is ExpectKind.PART_STATE:
+                node = self.sosg.get(e.subject) if e.subject in self.sosg else None
+                state = node.part(e.part).state if node is not None and e.part else None
+                ok = state == e.state
+                checks[name] = ok
+                if not ok:
+                    reasons.append(f"{e.subject}.{e.part} is {state or 'unknown'}, not {e.state}")
+        success = all(checks.values())
+        return Verdict(success=success, checks=checks,
+                       reason="ok" if success else (reasons[0] if reasons else "a check failed"),
+                       measures=measures)
+
+    def _relation(self, e: Expect, stamp: Optional[float]) -> tuple[bool, str]:
+        if e.subject not in self.sosg or e.reference not in self.sosg:
+            return False, f"{e.subject} or {e.reference} is not in the scene graph"
+        subj = self.sosg.get(e.subject)
+        if stamp is not None and (not subj.present or subj.last_seen_s < stamp - 1e-6):
+            return False, f"{e.subject} was not seen {e.kind.value} {e.reference} on looking again"
+        rels = self.sosg.relation_between(e.subject, e.reference)
+        if _REL[e.kind] in rels or (e.kind is ExpectKind.NEAR and Relation.NEXT_TO in rels):
+            return True, ""
+        have = ", ".join(r.value for r in rels) or "no relation"
+        return False, f"{e.subject} is not {e.kind.value} {e.reference} ({have})"
+
+
+def _pose_reached(obs: Observation, result: ToolResult) -> tuple[bool, float, float]:
+    goal = result.data.get("goal_T")
+    if goal is None:
+        return bool(result.ok), 0.0, 0.0
+    G = np.asarray(goal)
+    err_m = float(np.linalg.norm(G[:3, 3] - obs.base_T_tcp[:3, 3]))
+    err_rad = rotation_angle(G[:3, :3], obs.base_T_tcp[:3, :3])
+    return err_m <= POSE_TOL_M and err_rad <= POSE_TOL_RAD, err_m, err_rad

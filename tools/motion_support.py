@@ -1,0 +1,115 @@
+"""What the motion tools share: planners per speed, the occupancy of a chosen frame, and
+executing a trajectory with a report.
+
+The tools never build trajectories themselves; they ask f_plan
+(:class:`unimanip.motion.planner.MotionPlanner`) for one, in one of two modes:
+``planned`` (the variant's mode: collision-free through the occupancy when CFP is on,
+a straight line when it is off -- the paper's V1) and ``line`` (a straight Cartesian
+line through the relaxed IK, for the short vertical approach, lift and retreat moves
+whose path is known to be clear because the arm just came along it, and for
+``operate``'s relative increments).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+from typing import Optional, Sequence
+
+import numpy as np
+
+from unimanip.embodiment import Embodiment, Observation, TrajectoryResult, TrajectoryStatus
+from unimanip.errors import (GoalBlockedError, NoPathError, OutsideWorkspaceError, PlanningError,
+                             StartBlockedError, TrajectoryCheckError, UnreachableError)
+from unimanip.motion.kinematics import RobotKinematics
+from unimanip.motion.occupancy import ExclusionBox, OccupancyMap, build_occupancy
+from unimanip.motion.planner import MotionPlanner, PlannedMotion, PlannerConfig
+from unimanip.motion.views import project
+
+log = logging.getLogger(__name__)
+
+
+def planning_failure(exc: PlanningError) -> str:
+    """The tool failure kind of a planning error (reflection maps it to a diagnosis)."""
+    if isinstance(exc, (UnreachableError, OutsideWorkspaceError)):
+        return "unreachable"
+    if isinstance(exc, (StartBlockedError, GoalBlockedError, NoPathError, TrajectoryCheckError)):
+        return "no_path"
+    return "unreachable"
+
+
+def trajectory_failure(res: TrajectoryResult) -> str:
+    return {TrajectoryStatus.CONTACT: "collision", TrajectoryStatus.LIMIT: "limit",
+            TrajectoryStatus.TIMEOUT: "blocked"}.get(res.status, "")
+
+
+class MotionService:
+    """f_plan for the tools: one planner per (mode, speed), occupancy per frame, cached."""
+
+    def __init__(self, kinematics: RobotKinematics, config: Optional[PlannerConfig] = None):
+        self.kin = kinematics
+        self.config = config or PlannerConfig()
+        self._planners: dict[tuple[bool, float], MotionPlanner] = {}
+
+    @property
+    def collision_free(self) -> bool:
+        return self.config.collision_free
+
+    def planner(self, collision_free: bool, speed_scale: float) -> MotionPlanner:
+        key = (bool(collision_free and self.config.collision_free), round(speed_scale, 4))
+        if key not in self._planners:
+            self._planners[key] = MotionPlanner(
+                self.kin, replace(self.config, collision_free=key[0], speed_scale=key[1]))
+        return self._planners[key]
+
+    def occupancy(self, obs: Observation, exclude: Sequence[ExclusionBox] = ()) -> OccupancyMap:
+        """M_final of one frame, minus the gripper (at the frame's joints) and ``exclude``."""
+        p = self.planner(True, self.config.speed_scale)
+        boxes = [*exclude, p.gripper_box(obs.joint_positions)]
+        return build_occupancy(obs.depth, obs.intrinsics.K, obs.base_T_camera,
+                               self.config.occupancy, (), boxes)
+
+    def plan(self, q_start, goal_T: np.ndarray, speed_scale: float,
+             obs: Optional[Observation] = None, exclude: Sequence[ExclusionBox] = (),
+             straight: bool = False) -> PlannedMotion:
+        """A checked trajectory to ``goal_T``: through the occupancy of ``obs`` (CFP on and
+        not ``straight``), else a straight line. Raises PlanningError subclasses."""
+        if straight or not self.config.collision_free or obs is None:
+            return self.planner(False, speed_scale).plan(q_start, goal_T)
+        occ = self.occupancy(obs, exclude)
+        return self.planner(True, speed_scale).plan(q_start, goal_T, occ)
+
+
+def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
+                 margin_px: int = 4) -> Optional[Observation]:
+    """Of ``frames``, the one that sees all of ``points_m`` (N, 3) from most nearly above.
+
+    A point is seen when it projects inside the image by ``margin_px``. If no frame sees
+    all of them, the one seeing the most (ties: the latest) is returned; None for none.
+    """
+    best, best_key = None, None
+    pts = np.atleast_2d(points_m)
+    for i, obs in enumerate(frames):
+        K = obs.intrinsics.K
+        w, h = obs.intrinsics.width, obs.intrinsics.height
+        seen = 0
+        for p in pts:
+            uv = project(obs.base_T_camera, K, p)
+            if uv is not None and margin_px <= uv[0] < w - margin_px and margin_px <= uv[1] < h - margin_px:
+                seen += 1
+        down = -float(obs.base_T_camera[2, 2])  # optical axis . (-z): 1 = straight down
+        key = (seen, down, i)
+        if best_key is None or key > best_key:
+            best, best_key = obs, key
+    return best
+
+
+def box_corners(centre_m: np.ndarray, extents_m: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
+    """The 8 corners (8, 3) of a box with full side lengths ``extents_m``."""
+    R = np.eye(3) if R is None else R
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    return centre_m + (signs * np.asarray(extents_m) / 2) @ R.T
+
+
+def execute(body: Embodiment, motion: PlannedMotion) -> TrajectoryResult:
+    return body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)

@@ -1,0 +1,371 @@
+"""``move_to``: objective-oriented motion M(v_i, g) to a target grounded on an SOSG node.
+
+Section IV-B.1 of the paper. The target pose comes from the node's affordance: the
+top-down grasp pose and aperture w_i that perception stored (the grasp offset
+J = {t, R, w} is the node's grasp pose shifted by ``offset_m``/``lower_m`` and opened to
+``aperture_m``), or, with ``release``, a place pose above the node (``in`` a container,
+``on`` a support, ``near`` a reference). The motion goes through f_plan with the
+occupancy of a frame that sees the goal, then the gripper acts on arrival:
+
+- grasp: look at the object from above (one fresh wrist frame: a precise pose and a
+  single-view occupancy of its surroundings), open to w + margin, plan to the grasp pose
+  (the planner's dock comes straight down the approach axis), close, lift straight up.
+- release: plan, carrying, to the place pose, open, retreat straight up.
+
+The tool reports measured values (gripper openings after closing and after lifting, the
+tcp's final position); the agent's verify step judges the post-conditions from them and
+from re-perception.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from unimanip.embodiment import Observation
+from unimanip.errors import PlanningError, UniManipError
+from unimanip.geometry import top_down
+from unimanip.memory.sosg import ROBOT_ID, Node, Relation
+from unimanip.motion.occupancy import ExclusionBox
+from unimanip.motion.trajectory import smoothstep_move
+from unimanip.motion.views import look_at
+from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
+from unimanip.tools.motion_support import (box_corners, frame_seeing, planning_failure,
+                                           trajectory_failure)
+
+TRANSIT_Z_M = 0.20
+"""Height of the tcp above the table for lifts and retreats, metres."""
+FINGERTIP_TABLE_CLEARANCE_M = 0.006
+"""Gap kept between the fingertips and the table at a low grasp, metres."""
+APERTURE_MARGIN_M = 0.03
+"""How much wider than the object the fingers open before a grasp, metres."""
+PLACE_DROP_M = 0.012
+"""Gap between the held object's bottom and the surface it is released onto, metres."""
+HOLD_MIN_OPENING_M = 0.002
+"""A gripper closed to less than this holds nothing, metres."""
+LOOK_HEIGHT_M = 0.40
+"""Camera height of the look before a grasp, metres."""
+SHALLOW_CONTAINER_M = 0.04
+"""Containers lower than this (plates) are placed onto their top, deeper ones into them."""
+
+
+class MoveToArgs(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    node: str = Field(description="Id of the SOSG node to move to, e.g. 'orange_1'.")
+    grasp: bool = Field(False, description="Grasp the node's object on arrival.")
+    release: bool = Field(False, description="Release the held object at the node on arrival.")
+    relation: Literal["in", "on", "near"] = Field(
+        "in", description="With release: put the held object in, on or next to the node.")
+    offset_m: tuple[float, float, float] = Field(
+        (0.0, 0.0, 0.0), description="Shift of the target position in the base frame, metres "
+        "(a grasp repair: the observed offset).")
+    aperture_m: Optional[float] = Field(
+        None, gt=0.0, le=0.12, description="Object width to open for, metres (default: the "
+        "node's aperture w_i).")
+    lower_m: float = Field(0.0, ge=-0.05, le=0.05,
+                           description="Grasp this much lower than the default, metres.")
+    yaw_rad: Optional[float] = Field(None, ge=-2 * math.pi, le=2 * math.pi,
+                                     description="Gripper heading override, radians.")
+
+    @model_validator(mode="after")
+    def _one_action(self) -> "MoveToArgs":
+        if self.grasp and self.release:
+            raise ValueError("grasp and release cannot both be set in one move_to")
+        if any(abs(v) > 0.15 or not math.isfinite(v) for v in self.offset_m):
+            raise ValueError("offset_m components must be finite and within +-0.15 m")
+        return self
+
+
+class MoveTo(Tool):
+    name = "move_to"
+    description = ("Objective-oriented motion: move the gripper to an object of the scene graph "
+                   "along a collision-free path. With grasp=true, pick the object up "
+                   "(top-down grasp, lifted afterwards). With release=true, put the held "
+                   "object in/on/near the node and retreat.")
+    Args = MoveToArgs
+
+    def check(self, args: MoveToArgs, ctx: ToolContext) -> None:
+        node = node_or_error(ctx, args.node, self.name)
+        if args.grasp:
+            width = args.aperture_m or node.kinematic.aperture_m
+            if width <= 0 or width > ctx.body.spec.gripper_max_width_m:
+                raise ToolArgumentError(
+                    f"move_to: {node.id} is {width * 100:.1f} cm across where the fingers would "
+                    f"close; the gripper opens to {ctx.body.spec.gripper_max_width_m * 100:.0f} cm. "
+                    "Choose an object that fits the gripper")
+
+    # -- the tool ------------------------------------------------------------------------
+
+    def run(self, args: MoveToArgs, ctx: ToolContext) -> ToolResult:
+        node = node_or_error(ctx, args.node, self.name)
+        try:
+            if args.grasp:
+                return self._grasp(args, node, ctx)
+            if args.release:
+                return self._release(args, node, ctx)
+            return self._go_above(args, node, ctx)
+        except PlanningError as exc:
+            return ToolResult(False, str(exc), planning_failure(exc), moved=True)
+
+    # -- grasp ---------------------------------------------------------------------------
+
+    def _grasp(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
+        if ctx.holding:
+            return ToolResult(False, f"already holding {ctx.holding}; release it first",
+                              "holding_other")
+        spec = ctx.body.spec
+        res = rise(ctx)
+        if res is not None:
+            return res
+        obs = self._look_at(node, ctx)
+        if obs is not None and ctx.refresh is not None:
+            ctx.refresh(obs)
+            if args.node not in ctx.sosg or not ctx.sosg.get(args.node).present:
+                return ToolResult(False, f"{args.node} was not seen again where it was expected",
+                                  "not_found", moved=True)
+            node = ctx.sosg.get(args.node)
+        goal = self.grasp_pose(node, ctx, args)
+        width = args.aperture_m or node.kinematic.aperture_m
+        ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
+        frames = [obs] if obs is not None else ctx.frames
+        view = frame_seeing(frames, box_corners(node.position_m, node.kinematic.extents_m))
+        exclude = [_node_box(node, margin_m=0.015)]
+        res = _move(ctx, goal, "to the grasp", view, exclude, ctx.speed_scale)
+        if res is not None:
+            return res
+        closed = ctx.body.set_gripper(0.0, force_n=40.0)
+        ctx.log(f"close gripper on {node.id}: opening {closed.opening_m * 1000:.1f} mm")
+        data = {"opening_closed_m": closed.opening_m, "grasp_T": goal.tolist(),
+                "expected_width_m": width}
+        if closed.opening_m < HOLD_MIN_OPENING_M:
+            return ToolResult(False, f"the gripper closed on nothing at {node.id}",
+                              "missed_grasp", data, moved=True)
+        hang = goal[2, 3] - (node.position_m[2] - node.kinematic.extents_m[2] / 2)
+        ctx.holding = node.id
+        ctx.held_hang_m = float(max(hang, 0.0))
+        ctx.sosg.add_edge(ROBOT_ID, Relation.HOLDING, node.id, by=self.name)
+        lift = goal.copy()
+        lift[2, 3] = TRANSIT_Z_M
+        res = _move(ctx, lift, "lift", None, (), ctx.carry_speed_scale, straight=True)
+        opening = ctx.body.observe().gripper_opening_m
+        data["opening_lifted_m"] = opening
+        if res is not None:
+            res.data.update(data)
+            return res
+        if opening < HOLD_MIN_OPENING_M:
+            _lost(ctx)
+            return ToolResult(False, f"{node.id} slipped out while lifting", "grasp_slip",
+                              data, moved=True)
+        # The object now travels with the gripper: keep its node where it hangs, so that a
+        # later look matches it rather than a stale spot on the table.
+        obs_now = ctx.body.observe()
+        held_T = node.pose.copy()
+        held_T[:3, 3] = obs_now.base_T_tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m
+                                                      - node.kinematic.extents_m[2] / 2]
+        ctx.sosg.update_pose(node.id, held_T, obs_now.stamp_s, source=self.name)
+        return ToolResult(True, f"grasped {node.id}", data=data, moved=True)
+
+    def grasp_pose(self, node: Node, ctx: ToolContext, args: MoveToArgs) -> np.ndarray:
+        """The tcp grasp pose (4x4, F_b): the node's affordance plus the repair offsets."""
+        spec = ctx.body.spec
+        base = node.kinematic.grasp_T if node.kinematic.grasp_T is not None else \
+            top_down(node.position_m, node.kinematic.yaw_rad)
+        p = base[:3, 3] + np.asarray(args.offset_m)
+        p[2] -= args.lower_m
+        p[2] = max(p[2], spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
+        if args.yaw_rad is not None:
+            yaw = args.yaw_rad
+        else:
+            yaw = math.atan2(base[1, 0], base[0, 0])
+            # Round and square things close the same way a quarter turn on.
+            symmetric = math.pi / 2 if node.physical.shape in ("sphere", "box") else math.pi
+            yaw = natural_yaw(p[:2], yaw, symmetric)
+        return top_down(p, yaw)
+
+    def _look_at(self, node: Node, ctx: ToolContext) -> Optional[Observation]:
+        """Put the camera above the object and take one frame (None if it cannot)."""
+        kin, body = ctx.kinematics, ctx.body
+        q = body.observe().joint_positions
+        try:
+            view = look_at(kin, node.position_m * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
+                           tilt_rad=0.0, yaw_rad=0.0)
+        except UniManipError as exc:
+            ctx.log(f"no look at {node.id}: {exc}")
+            return None
+        body.follow_joint_trajectory(smoothstep_move(q, view.q, body.spec.velocity_limits,
+                                                     ctx.speed_scale))
+        obs = body.observe()
+        ctx.frames.append(obs)
+        return obs
+
+    # -- release -------------------------------------------------------------------------
+
+    def _release(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
+        if not ctx.holding:
+            return ToolResult(False, "release needs a held object; grasp one first",
+                              "not_holding")
+        if ctx.holding == node.id:
+            return ToolResult(False, f"cannot put {node.id} {args.relation} itself", "bad_target")
+        held = ctx.sosg.get(ctx.holding)
+        spec = ctx.body.spec
+        xy, surface_z = self.place_spot(args, node, held, ctx)
+        reach_below = max(ctx.held_hang_m, spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
+        z = surface_z + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m
+        frames = ctx.frames
+        view = frame_seeing(frames, box_corners(node.position_m, node.kinematic.extents_m))
+        exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
+        q_now = ctx.body.observe()
+        yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
+        last_exc: Optional[PlanningError] = None
+        # A two-finger release is symmetric under a half turn: of the headings the wrist
+        # can keep, the one that plans (nearest the current first) wins.
+        yaws = [args.yaw_rad] if args.yaw_rad is not None else \
+            [yaw_now + k * math.pi for k in (0, -1, 1)]
+        for yaw in yaws:
+            goal = top_down((xy[0], xy[1], z), yaw)
+            try:
+                res = _move(ctx, goal, f"carry to {node.id}", view, exclude,
+                            ctx.carry_speed_scale)
+                break
+            except PlanningError as exc:
+                last_exc = exc
+        else:
+            raise last_exc  # type: ignore[misc]
+        data = {"place_T": goal.tolist(), "surface_z_m": surface_z}
+        if res is not None:
+            res.data.update(data)
+            return res
+        before = ctx.body.observe().gripper_opening_m
+        data["opening_before_release_m"] = before
+        ctx.body.set_gripper(spec.gripper_max_width_m)
+        placed = ctx.holding
+        _lost(ctx)
+        if before >= HOLD_MIN_OPENING_M:
+            # Where it should now rest; the verifier's look confirms or corrects it.
+            rest_T = held.pose.copy()
+            rest_T[:3, 3] = [xy[0], xy[1], surface_z + held.kinematic.extents_m[2] / 2]
+            ctx.sosg.update_pose(placed, rest_T, ctx.body.observe().stamp_s, source=self.name)
+        up = goal.copy()
+        up[2, 3] = max(TRANSIT_Z_M, z)
+        res = _move(ctx, up, "retreat", None, (), ctx.speed_scale, straight=True)
+        if res is not None:
+            res.data.update(data)
+            return res
+        if before < HOLD_MIN_OPENING_M:
+            return ToolResult(False, f"{placed} was no longer in the gripper when it arrived "
+                              f"over {node.id}", "grasp_slip", data, moved=True)
+        return ToolResult(True, f"released {placed} {args.relation} {node.id}", data=data,
+                          moved=True)
+
+    def place_spot(self, args: MoveToArgs, node: Node, held: Node,
+                   ctx: ToolContext) -> tuple[np.ndarray, float]:
+        """Release point xy (F_b) and the height of the surface under it, metres."""
+        top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
+        xy = node.position_m[:2] + np.asarray(args.offset_m[:2])
+        if args.relation == "on":
+            return xy, top
+        if args.relation == "in":
+            height = float(node.kinematic.extents_m[2])
+            floor = top if height < SHALLOW_CONTAINER_M else top - 0.5 * height
+            return xy, floor
+        return self._spot_near(node, held, ctx) + np.asarray(args.offset_m[:2]), 0.0
+
+    def _spot_near(self, ref: Node, held: Node, ctx: ToolContext) -> np.ndarray:
+        """A free, reachable spot beside ``ref`` (clear of the other nodes' footprints)."""
+        spec = ctx.body.spec
+        r_ref, r_held = _radius(ref), _radius(held)
+        half_span = spec.gripper_max_width_m / 2 + 0.015  # open pads plus their thickness
+        gap = r_ref + max(r_held, half_span) + 0.01
+        others = [n for n in ctx.sosg.nodes() if n.id not in (ref.id, held.id)]
+        best, best_clear = None, -math.inf
+        for ang in np.linspace(-math.pi, math.pi, 24, endpoint=False):
+            xy = ref.position_m[:2] + gap * np.array([math.cos(ang), math.sin(ang)])
+            r = float(np.hypot(*xy))
+            if not (spec.min_reach_m + 0.02 <= r <= spec.reach_m - 0.02):
+                continue
+            clear = min((float(np.linalg.norm(xy - n.position_m[:2])) - _radius(n)
+                         for n in others), default=1.0)
+            if clear > best_clear:
+                best, best_clear = xy, clear
+        if best is None:
+            raise ToolArgumentError(f"move_to: no reachable spot next to {ref.id}")
+        return best
+
+    # -- plain transit ---------------------------------------------------------------------
+
+    def _go_above(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
+        p = node.position_m + np.asarray(args.offset_m)
+        p[2] = max(TRANSIT_Z_M, p[2] + node.kinematic.extents_m[2] / 2 + 0.1)
+        yaw = args.yaw_rad if args.yaw_rad is not None else natural_yaw(p[:2], 0.0, math.pi)
+        goal = top_down(p, yaw)
+        view = frame_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
+        speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
+        res = _move(ctx, goal, f"above {node.id}", view, (), speed)
+        return res or ToolResult(True, f"above {node.id}", data={"goal_T": goal.tolist()},
+                                 moved=True)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def natural_yaw(xy, yaw: float, symmetric: float) -> float:
+    """Of the symmetric equivalents of ``yaw``, the one nearest the radial heading.
+
+    Looking down from above a point, the wrist's natural heading is along the radial
+    direction from the base; choosing near it keeps the last joint far from its limits.
+    """
+    natural = math.atan2(xy[1], xy[0])
+    k = round((natural - yaw) / symmetric)
+    candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
+    return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
+
+
+def _radius(node: Node) -> float:
+    return float(np.hypot(*node.kinematic.extents_m[:2]) / 2)
+
+
+def _node_box(node: Node, margin_m: float) -> ExclusionBox:
+    return ExclusionBox(node.pose, node.kinematic.extents_m / 2 + margin_m, drop_points=True,
+                        label=node.id)
+
+
+def _lost(ctx: ToolContext) -> None:
+    if ctx.holding:
+        ctx.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
+    ctx.holding = None
+    ctx.held_hang_m = 0.0
+
+
+def rise(ctx: ToolContext) -> Optional[ToolResult]:
+    """If the tcp is low (after a failed grasp), go straight up to the transit height."""
+    T = ctx.body.observe().base_T_tcp
+    if T[2, 3] >= TRANSIT_Z_M - 0.03:
+        return None
+    up = T.copy()
+    up[2, 3] = TRANSIT_Z_M
+    return _move(ctx, up, "rise", None, (), ctx.speed_scale, straight=True)
+
+
+def _move(ctx: ToolContext, goal: np.ndarray, what: str, view: Optional[Observation],
+          exclude, speed: float, straight: bool = False) -> Optional[ToolResult]:
+    """Plan and run one motion; None when it arrived, else the failure as a ToolResult.
+    Planning errors propagate (nothing has moved for this segment)."""
+    if ctx.should_stop():
+        return ToolResult(False, "stopped by the user", "interrupted")
+    q = ctx.body.observe().joint_positions
+    motion = ctx.planner.plan(q, goal, speed, obs=view, exclude=exclude, straight=straight)
+    ctx.motions.append({"what": what, "duration_s": float(motion.trajectory.times_s[-1]),
+                        "waypoints": int(len(motion.trajectory.times_s)),
+                        "relaxed": int(motion.relaxed_waypoints),
+                        "collision_free": bool(motion.collision_free),
+                        "plan_ms": float(motion.timings_ms.get("total", 0.0))})
+    res = ctx.body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
+    ctx.log(f"{what}: {res.status.value} {res.message}".strip())
+    if res.reached:
+        return None
+    return ToolResult(False, f"motion '{what}' ended with {res.status.value}: {res.message}",
+                      trajectory_failure(res), {"contacts": res.contacts}, moved=True)
