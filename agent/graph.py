@@ -44,7 +44,7 @@ from unimanip.agent.state import AgentState, initial_state
 from unimanip.agent.verify import Verifier
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.errors import UniManipError
-from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation
+from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation, Role
 from unimanip.motion.ik import RelaxedIKConfig
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.planner import PlannerConfig
@@ -483,7 +483,9 @@ class Agent:
             self.ctx.holding = None
         stamp = obs.stamp_s
         self._scan()
-        for node in self.sosg.nodes():
+        for node in self.sosg.nodes(role=Role.MANIPULATABLE):
+            # Only free objects vanish from where they were; a container or support that
+            # was not re-detected (a fruit now lies in it) is still there.
             if node.last_seen_s >= stamp or node.id == self.ctx.holding:
                 continue
             if any(_in_view(f, node.position_m) for f in self.ctx.frames):

@@ -83,6 +83,10 @@ class Verifier:
                         else None
                     stamp = self.look(ref) if ref is not None else None
                 ok, why = self._relation(e, stamp)
+                if not ok and stamp is not None:
+                    ok = self._merged_stack(e, result, stamp)
+                    if ok:
+                        name += " (seen merged with it)"
                 checks[name] = ok
                 if not ok:
                     reasons.append(why)
@@ -97,6 +101,28 @@ class Verifier:
         return Verdict(success=success, checks=checks,
                        reason="ok" if success else (reasons[0] if reasons else "a check failed"),
                        measures=measures)
+
+    def _merged_stack(self, e: Expect, result: ToolResult, stamp: float) -> bool:
+        """A placed object seen as one with what it rests on: a freshly seen node over the
+        release point whose top is where the placed object's top should be (+-1.5 cm).
+
+        Depth clustering cannot split two touching objects stacked on each other (a cube
+        on a cube is one cluster, taller); the height of that cluster is still evidence."""
+        place = result.data.get("place_T")
+        surface = result.data.get("surface_z_m")
+        if place is None or surface is None or e.subject not in self.sosg:
+            return False
+        xy = np.asarray(place)[:2, 3]
+        expected_top = float(surface) + float(self.sosg.get(e.subject).kinematic.extents_m[2])
+        for n in self.sosg.nodes():
+            if n.last_seen_s < stamp - 1e-6 or n.id == e.subject:
+                continue
+            half = n.kinematic.extents_m[:2] / 2
+            local = n.pose[:3, :3].T @ (np.append(xy, n.position_m[2]) - n.position_m)
+            top = n.position_m[2] + n.kinematic.extents_m[2] / 2
+            if np.all(np.abs(local[:2]) <= half + 0.01) and abs(top - expected_top) <= 0.015:
+                return True
+        return False
 
     def _relation(self, e: Expect, stamp: Optional[float]) -> tuple[bool, str]:
         if e.subject not in self.sosg or e.reference not in self.sosg:

@@ -113,3 +113,26 @@ def box_corners(centre_m: np.ndarray, extents_m: np.ndarray, R: np.ndarray | Non
 
 def execute(body: Embodiment, motion: PlannedMotion) -> TrajectoryResult:
     return body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
+
+
+def yaws_by_margin(service: MotionService, position_m, yaws: Sequence[float], q_seed,
+                   speed_scale: float = 0.5) -> list[float]:
+    """Of top-down headings ``yaws`` at ``position_m``, the reachable ones, best first.
+
+    A two-finger gripper closes the same way at yaw and yaw + pi (and a round or square
+    object also a quarter turn on), but the arm does not: one heading may put the last
+    joint near its limit, so that the transit to the next goal drives it past the limit
+    and the IK flips the wrist mid-path. Ranked by the goal configuration's smallest
+    distance to any joint limit (radians), largest first.
+    """
+    from unimanip.geometry import top_down
+
+    ik = service.planner(False, speed_scale).ik
+    lo, hi = np.asarray(service.kin.lower), np.asarray(service.kin.upper)
+    scored = []
+    for yaw in yaws:
+        sol = ik.solve(top_down(position_m, yaw), q_seed)
+        if sol.success:
+            margin = float(np.min(np.minimum(sol.q - lo, hi - sol.q)))
+            scored.append((margin, yaw))
+    return [y for _, y in sorted(scored, key=lambda s: -s[0])]

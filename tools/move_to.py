@@ -34,7 +34,7 @@ from unimanip.motion.trajectory import smoothstep_move
 from unimanip.motion.views import look_at
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
 from unimanip.tools.motion_support import (box_corners, frame_seeing, planning_failure,
-                                           trajectory_failure)
+                                           trajectory_failure, yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -129,12 +129,14 @@ class MoveTo(Tool):
                                   "not_found", moved=True)
             node = ctx.sosg.get(args.node)
         goal = self.grasp_pose(node, ctx, args)
+        goals = [goal] if args.yaw_rad is not None else \
+            [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
         width = args.aperture_m or node.kinematic.aperture_m
         ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
         frames = [obs] if obs is not None else ctx.frames
         view = frame_seeing(frames, box_corners(node.position_m, node.kinematic.extents_m))
         exclude = [_node_box(node, margin_m=0.015)]
-        res = _move(ctx, goal, "to the grasp", view, exclude, ctx.speed_scale)
+        goal, res = _first_that_plans(ctx, goals, "to the grasp", view, exclude, ctx.speed_scale)
         if res is not None:
             return res
         closed = ctx.body.set_gripper(0.0, force_n=40.0)
@@ -186,6 +188,15 @@ class MoveTo(Tool):
             yaw = natural_yaw(p[:2], yaw, symmetric)
         return top_down(p, yaw)
 
+    def _grasp_yaws(self, node: Node, goal: np.ndarray, ctx: ToolContext) -> list[float]:
+        """The grasp's symmetric headings, those whose arm configuration keeps the joints
+        farthest from their limits first (the carry then has room to turn)."""
+        yaw = math.atan2(goal[1, 0], goal[0, 0])
+        step = math.pi / 2 if node.physical.shape in ("sphere", "box") else math.pi
+        n = int(round(2 * math.pi / step))
+        return yaws_by_margin(ctx.planner, goal[:3, 3], [yaw + k * step for k in range(n)],
+                              ctx.body.observe().joint_positions)
+
     def _look_at(self, node: Node, ctx: ToolContext) -> Optional[Observation]:
         """Put the camera above the object and take one frame (None if it cannot)."""
         kin, body = ctx.kinematics, ctx.body
@@ -220,21 +231,17 @@ class MoveTo(Tool):
         exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
         q_now = ctx.body.observe()
         yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
-        last_exc: Optional[PlanningError] = None
-        # A two-finger release is symmetric under a half turn: of the headings the wrist
-        # can keep, the one that plans (nearest the current first) wins.
+        # A two-finger release is symmetric under a half turn. Candidates: the current
+        # heading, and the heading turned with the base (the wrist joint then stays where
+        # it is), each up to a half turn; ranked by joint-limit margin at the goal.
+        turn = math.atan2(xy[1], xy[0]) - math.atan2(q_now.base_T_tcp[1, 3], q_now.base_T_tcp[0, 3])
+        cands = [yaw_now + d + k * math.pi for d in (0.0, turn) for k in (0, -1, 1)]
         yaws = [args.yaw_rad] if args.yaw_rad is not None else \
-            [yaw_now + k * math.pi for k in (0, -1, 1)]
-        for yaw in yaws:
-            goal = top_down((xy[0], xy[1], z), yaw)
-            try:
-                res = _move(ctx, goal, f"carry to {node.id}", view, exclude,
-                            ctx.carry_speed_scale)
-                break
-            except PlanningError as exc:
-                last_exc = exc
-        else:
-            raise last_exc  # type: ignore[misc]
+            (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
+             or cands[:3])
+        goal, res = _first_that_plans(ctx, [top_down((xy[0], xy[1], z), y) for y in yaws],
+                                      f"carry to {node.id}", view, exclude,
+                                      ctx.carry_speed_scale)
         data = {"place_T": goal.tolist(), "surface_z_m": surface_z}
         if res is not None:
             res.data.update(data)
@@ -348,6 +355,19 @@ def rise(ctx: ToolContext) -> Optional[ToolResult]:
     up = T.copy()
     up[2, 3] = TRANSIT_Z_M
     return _move(ctx, up, "rise", None, (), ctx.speed_scale, straight=True)
+
+
+def _first_that_plans(ctx: ToolContext, goals: list[np.ndarray], what: str,
+                      view: Optional[Observation], exclude, speed: float):
+    """Run the motion to the first of ``goals`` that plans: (goal, None) on arrival,
+    (goal, failure) if it failed on the way; raises the last PlanningError if none plans."""
+    last: Optional[PlanningError] = None
+    for goal in goals:
+        try:
+            return goal, _move(ctx, goal, what, view, exclude, speed)
+        except PlanningError as exc:
+            last = exc
+    raise last  # type: ignore[misc]
 
 
 def _move(ctx: ToolContext, goal: np.ndarray, what: str, view: Optional[Observation],

@@ -281,6 +281,10 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Folder fo
     raise typer.Exit(EXIT_OK if result.success else EXIT_TASK_FAILED)
 
 
+# The agent's commands (run, tools, brains, memory, graph) live in their own module.
+from unimanip import cli_agent  # noqa: E402,F401  (registers its commands on `app`)
+
+
 def main() -> None:
     """Console-script entry point."""
     try:
