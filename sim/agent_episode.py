@@ -102,8 +102,11 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
     from unimanip.perception.pipeline import Perception
 
     start = time.perf_counter()
-    cfg = (sim_config or SimConfig()).model_copy(update={"faults": faults or ()}) \
-        if faults else (sim_config or SimConfig())
+    from unimanip.sim.faults import parse_faults
+
+    cfg = sim_config or SimConfig()
+    if faults:
+        cfg = cfg.model_copy(update={"faults": parse_faults(faults)})
     acfg = agent_config or AgentConfig.for_variant(variant, seed=seed)
     the_brain = get_brain(brain, **(brain_kwargs or {}))
     memory = None

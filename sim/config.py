@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+from unimanip.sim.faults import FaultSpec, parse_faults
 
 
 class SimConfig(BaseModel):
@@ -38,3 +41,13 @@ class SimConfig(BaseModel):
     """Joint error under which a trajectory's last point counts as reached, radians."""
     settle_timeout_s: float = Field(1.5, gt=0.0)
     """Time allowed after a trajectory's last stamp to reach its end, seconds."""
+    faults: tuple[FaultSpec, ...] = ()
+    """Injected faults for testing failure recovery (``unimanip.sim.faults``): FaultSpecs
+    or their text form, e.g. ``"grasp_slip,depth_noise_burst:frames=3"``; none by default."""
+
+    @field_validator("faults", mode="before")
+    @classmethod
+    def _parse_faults(cls, v: Any) -> tuple[FaultSpec, ...]:
+        # parse_faults raises ConfigError (not a ValueError), so pydantic passes it on
+        # unwrapped: the CLI prints its message, which lists the known fault kinds.
+        return parse_faults(v)

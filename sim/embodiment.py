@@ -50,7 +50,8 @@ class SimEmbodiment(EmbodimentBase):
         w = self.world
         base_T_world = invert(w.world_T_base())
         world_T_cam = w.link_pose(w.camera_link)
-        frame = self.camera.render(world_T_cam, rng=self._noise_rng)
+        # Fault hook (perception_miss, depth_noise_burst); a plain render without faults.
+        frame = w.faults.render(lambda: self.camera.render(world_T_cam, rng=self._noise_rng))
         self.last_segmentation = frame.segmentation
         return Observation(
             rgb=frame.rgb,
@@ -121,6 +122,7 @@ class SimEmbodiment(EmbodimentBase):
             raise RobotError(f"gripper command must be finite with force > 0, got {width_m}, {force_n}")
         width = float(np.clip(width_m, 0.0, spec.gripper_max_width_m))
         force = float(min(force_n, spec.gripper_max_force_n))
+        w.faults.before_gripper(width)  # fault hook (target_displaced), before the fingers move
         w.set_finger_target(width, force)
         dt = w.config.timestep_s
         last = w.gripper_opening()

@@ -22,6 +22,7 @@ import pybullet as p
 from unimanip.geometry import invert, pose, quat_xyzw
 from unimanip.robots import RobotSpec, get_robot
 from unimanip.sim.config import SimConfig
+from unimanip.sim.faults import FaultInjector
 from unimanip.sim.objects import ObjectSpec, load_object_library, spawn_object
 from unimanip.sim.placement import place_objects
 from unimanip.sim.scene import Scene
@@ -67,11 +68,18 @@ class SimWorld:
         self.held_body: Optional[int] = None
         self._gripper_closing = False
         self._filtered_pairs: set[tuple[int, int, int]] = set()
+        self.weld_blocked: set[int] = set()
+        """Bodies the weld assist must not weld until the gripper next opens (a slipped grasp)."""
+        self.fault_log: list[dict] = []
+        """What the fault injector did (kind, sim time, details): simulator side only."""
         try:
             self._build()
         except Exception:
             self.close()
             raise
+        # Faults draw from their own stream: a fault-free world is unchanged by them.
+        fault_rng = np.random.default_rng([seed, zlib.crc32(scene.name.encode()), 0xFA17])
+        self.faults = FaultInjector(self, self.config.faults, fault_rng)
 
     # -- construction -------------------------------------------------------------
 
@@ -233,6 +241,7 @@ class SimWorld:
         opening = width_m > self.gripper_opening() + 0.002
         if opening:
             self.release_weld()
+            self.weld_blocked.clear()
             self._forget_finger_contacts()
         self._gripper_closing = not opening
         self._finger_target = width_m / 2
@@ -270,7 +279,7 @@ class SimWorld:
         if max(abs(s[1]) for s in speeds) > FINGER_STOPPED_MPS:
             return
         for obj in self.objects.values():
-            if self.fingers_touching(obj.body_id):
+            if obj.body_id not in self.weld_blocked and self.fingers_touching(obj.body_id):
                 self._make_weld(obj.body_id)
                 return
 

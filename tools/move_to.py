@@ -184,7 +184,7 @@ class MoveTo(Tool):
         else:
             yaw = math.atan2(base[1, 0], base[0, 0])
             # Round and square things close the same way a quarter turn on.
-            symmetric = math.pi / 2 if node.physical.shape in ("sphere", "box") else math.pi
+            symmetric = math.pi / 2 if _square(node) else math.pi
             yaw = natural_yaw(p[:2], yaw, symmetric)
         return top_down(p, yaw)
 
@@ -192,7 +192,7 @@ class MoveTo(Tool):
         """The grasp's symmetric headings, those whose arm configuration keeps the joints
         farthest from their limits first (the carry then has room to turn)."""
         yaw = math.atan2(goal[1, 0], goal[0, 0])
-        step = math.pi / 2 if node.physical.shape in ("sphere", "box") else math.pi
+        step = math.pi / 2 if _square(node) else math.pi
         n = int(round(2 * math.pi / step))
         return yaws_by_margin(ctx.planner, goal[:3, 3], [yaw + k * step for k in range(n)],
                               ctx.body.observe().joint_positions)
@@ -329,6 +329,13 @@ def natural_yaw(xy, yaw: float, symmetric: float) -> float:
     k = round((natural - yaw) / symmetric)
     candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
     return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
+
+
+def _square(node: Node) -> bool:
+    """Round or square in plan view (a quarter turn closes the fingers on the same width):
+    a sphere or box whose two footprint sides differ by at most 15 %."""
+    a, b = sorted(float(v) for v in node.kinematic.extents_m[:2])
+    return node.physical.shape in ("sphere", "box") and a > 0 and b / a <= 1.15
 
 
 def _radius(node: Node) -> float:
