@@ -199,6 +199,7 @@ class Agent:
         self.ctx.events = []
         n_motions = len(self.ctx.motions)
         t_tool = time.perf_counter()
+        perception_before = self.timings_ms.get("perception", 0.0)
         if tool is None:
             result = ToolResult(False, f"no tool {op.tool!r}; tools: {', '.join(self.tools)}",
                                 "bad_arguments")
@@ -216,7 +217,10 @@ class Agent:
                 log.exception("tool %s raised", op.tool)
                 result = ToolResult(False, f"tool {op.tool!r} raised {type(exc).__name__}: {exc}",
                                     "tool_error", moved=True)
+        # The tool's closer looks are perception time, already counted as such.
+        looked = self.timings_ms.get("perception", 0.0) - perception_before
         self._add("motion", t_tool)
+        self.timings_ms["motion"] -= looked
         entry = {"node": "act", "step": raw.get("step"), "op": op.text(), "tool": op.tool,
                  "args": op.args, "result": _jsonable(result.to_dict()),
                  "events": list(self.ctx.events), "motions": self.ctx.motions[n_motions:]}
@@ -560,6 +564,15 @@ class Agent:
             self._add("memory", t)
 
     # -- bookkeeping -------------------------------------------------------------------------
+
+    def overhead_ms_per_node(self) -> float:
+        """Agent overhead per node visit: everything but perception (with the robot motion
+        of its looks), tools (planning, robot motion), brain and memory, milliseconds."""
+        t = self.timings_ms
+        visits = max(1, int(t.get("visits", 0)))
+        rest = t.get("node_total", 0.0) - sum(t.get(k, 0.0) for k in
+                                               ("perception", "motion", "brain", "memory"))
+        return max(0.0, rest) / visits
 
     def _add(self, key: str, t0: float) -> None:
         self.timings_ms[key] = self.timings_ms.get(key, 0.0) + (time.perf_counter() - t0) * 1e3

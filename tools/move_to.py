@@ -160,6 +160,8 @@ class MoveTo(Tool):
             return res
         if opening < HOLD_MIN_OPENING_M:
             _lost(ctx)
+            # Where it fell is unknown: the node is gone until perception finds it again.
+            ctx.sosg.mark_absent(node.id, ctx.body.observe().stamp_s, source=self.name)
             return ToolResult(False, f"{node.id} slipped out while lifting", "grasp_slip",
                               data, moved=True)
         # The object now travels with the gripper: keep its node where it hangs, so that a
@@ -263,6 +265,7 @@ class MoveTo(Tool):
             res.data.update(data)
             return res
         if before < HOLD_MIN_OPENING_M:
+            ctx.sosg.mark_absent(placed, ctx.body.observe().stamp_s, source=self.name)
             return ToolResult(False, f"{placed} was no longer in the gripper when it arrived "
                               f"over {node.id}", "grasp_slip", data, moved=True)
         return ToolResult(True, f"released {placed} {args.relation} {node.id}", data=data,

@@ -295,4 +295,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    # `python -m unimanip.cli`: run the imported module's app, on which cli_agent
+    # registered its commands (this __main__ copy is a different module object).
+    from unimanip.cli import main as _main
+
+    _main()

@@ -1,0 +1,100 @@
+"""The rule brain: its grammar, grounding into ops, refusals, diagnosis and repair ladders."""
+
+import pytest
+
+from unimanip.agent.brains.base import PlanRequest, ReflectRequest
+from unimanip.agent.brains.grammar import CommandParseError, parse_command
+from unimanip.agent.brains.rule import RuleBrain
+from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Verdict
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("put the orange in the yellow plate", [("place", "the orange", "in", "the yellow plate")]),
+    ("Place the apple into the bowl next to the banana.",
+     [("place", "the apple", "in", "the bowl next to the banana")]),
+    ("move the strawberry to the banana", [("place", "the strawberry", "to", "the banana")]),
+    ("stack the red cube on top of the blue cube",
+     [("place", "the red cube", "on", "the blue cube")]),
+    ("pick up the pear", [("pick", "the pear", None, None)]),
+    ("put the orange in the plate, then put the cube next to the bowl",
+     [("place", "the orange", "in", "the plate"), ("place", "the cube", "near", "the bowl")]),
+    ("put the orange in the plate and move the cube to the banana",
+     [("place", "the orange", "in", "the plate"), ("place", "the cube", "to", "the banana")]),
+])
+def test_grammar_reads_the_command_families(text, expected):
+    got = [(c.kind, c.target, c.relation, c.reference) for c in parse_command(text)]
+    assert got == expected
+
+
+@pytest.mark.parametrize("text", ["", "dance a jig", "put the orange", "orange plate"])
+def test_grammar_refuses_what_it_cannot_read(text):
+    with pytest.raises(CommandParseError, match="rule brain understands|empty"):
+        parse_command(text)
+
+
+def _plan(command, sosg):
+    return RuleBrain().plan(PlanRequest(command=command, sosg=sosg, tools=[]))
+
+
+def test_plan_grounds_on_the_scene_graph(scene_graph):
+    plan = _plan("put the orange in the yellow plate", scene_graph)
+    assert plan.refusal is None
+    assert [o.text() for o in plan.ops] == [
+        "move_to(node='orange_1', grasp=True)",
+        "move_to(node='plate_1', release=True, relation='in')"]
+    assert plan.ops[0].expect[0].kind is ExpectKind.HOLDING
+    assert plan.ops[1].expect[0] == Expect(kind="in", subject="orange_1", reference="plate_1")
+
+
+def test_absent_object_is_a_refusal_naming_it(scene_graph):
+    plan = _plan("put the pineapple in the plate", scene_graph)
+    assert not plan.ops and plan.missing == ["the pineapple"]
+    assert "pineapple" in plan.refusal
+
+
+def test_to_means_in_for_a_container_and_near_otherwise(scene_graph):
+    assert _plan("move the orange to the plate", scene_graph).ops[1].args["relation"] == "in"
+    assert _plan("move the plate to the orange", scene_graph).ops[1].args["relation"] == "near"
+
+
+def _reflect(op, failure, sosg, attempts=0, experience=()):
+    verdict = Verdict(success=False, checks={"tool succeeded": False}, reason=failure)
+    return RuleBrain().reflect(ReflectRequest(
+        command="put the orange in the yellow plate", op=op, verdict=verdict, trace=[],
+        sosg=sosg, tools=[], experience=list(experience), attempts=attempts,
+        tool_output={"ok": False, "failure": failure, "message": failure,
+                     "data": {"grasp_T": sosg.get("orange_1").kinematic.grasp_T.tolist()}}))
+
+
+def test_missed_grasp_climbs_the_repair_ladder(scene_graph):
+    op = _plan("put the orange in the yellow plate", scene_graph).ops[0]
+    first = _reflect(op, "missed_grasp", scene_graph, attempts=0)
+    second = _reflect(op, "missed_grasp", scene_graph, attempts=1)
+    assert first.diagnosis is Diagnosis.MISSED_GRASP and first.action == "repair"
+    assert "lower_m" not in first.repair[0].args
+    assert second.repair[0].args["lower_m"] == pytest.approx(0.01)
+    assert _reflect(op, "missed_grasp", scene_graph, attempts=3).action == "give_up"
+
+
+def test_a_repair_that_worked_before_is_tried_first(scene_graph):
+    op = _plan("put the orange in the yellow plate", scene_graph).ops[0]
+    refl = _reflect(op, "missed_grasp", scene_graph,
+                    experience=["preferred: strategy=wider (worked before for missed_grasp)"])
+    assert "aperture_m" in refl.repair[0].args and "strategy=wider" in refl.explanation
+
+
+def test_slip_during_the_carry_regrasps_and_places_again(scene_graph):
+    release = _plan("put the orange in the yellow plate", scene_graph).ops[1]
+    refl = _reflect(release, "grasp_slip", scene_graph)
+    assert refl.diagnosis is Diagnosis.GRASP_SLIP and refl.action == "repair"
+    assert [o.args.get("grasp") or o.args.get("release") for o in refl.repair] == [True, True]
+    assert refl.repair[0].args["node"] == "orange_1"
+
+
+def test_a_moved_target_is_a_replan(scene_graph):
+    op = Op(tool="move_to", args={"node": "orange_1", "grasp": True},
+            expect=[Expect(kind="holding", subject="orange_1")])
+    node = scene_graph.get("orange_1")
+    node.kinematic.pose[0, 3] += 0.06  # perception found it 6 cm from where the grasp aimed
+    refl = _reflect(op, "missed_grasp", scene_graph)
+    assert refl.diagnosis is Diagnosis.TARGET_MOVED and refl.action == "replan"

@@ -1,0 +1,86 @@
+"""`unimanip run` end to end through the installed console script, at reduced image size."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXE = Path(sys.executable).parent / "unimanip"
+
+
+def _run(*args, tmp_path, timeout=300):
+    cmd = [str(EXE), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                          env={"UNIMANIP_MEMORY_DIR": str(tmp_path / "memory"),
+                               "PATH": str(EXE.parent), "HOME": str(tmp_path),
+                               "MPLBACKEND": "Agg"})
+
+
+def _episode(tmp_path, command, *extra):
+    out = tmp_path / "ep"
+    proc = _run("run", command, "--size", "320x240", "--no-video", "--json", "--out", str(out),
+                *extra, tmp_path=tmp_path)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    return proc, (json.loads(proc.stdout) if proc.stdout.strip() else None), out
+
+
+@pytest.mark.slow
+def test_run_does_the_whole_loop_and_writes_the_episode_folder(tmp_path):
+    proc, res, out = _episode(tmp_path, "put the orange in the yellow plate")
+    assert proc.returncode == 0, proc.stderr
+    assert res["success"] and res["judged"] and res["judge"]["success"]
+    assert [op["tool"] for op in res["plan"]] == ["move_to", "move_to"]
+    assert res["nodes_visited"][:3] == ["perceive", "plan", "act"]
+    assert res["nodes_visited"].count("verify") >= 2
+    assert isinstance(res["reflections"], list) and res["wall_time_s"] > 0
+    for f in ("trace.json", "sosg.png", "alg.png", "alg.mmd", "plan.png", "checkpoints.sqlite",
+              "occupancy.png", "esdf.png"):
+        assert (out / f).exists(), f
+    trace = json.loads((out / "trace.json").read_text())
+    assert trace["trace"][0]["node"] == "perceive" and trace["sosg"]["nodes"]
+
+
+@pytest.mark.slow
+def test_a_grasp_slip_is_recovered(tmp_path):
+    proc, res, _ = _episode(tmp_path, "put the orange in the green plate", "--fault", "grasp_slip")
+    assert proc.returncode == 0, (proc.stderr, res and res["reflections"])
+    assert res["fault_log"] and res["fault_log"][0]["kind"] == "grasp_slip"
+    assert any(r["diagnosis"] == "grasp_slip" and r["action"] == "repair"
+               for r in res["reflections"])
+    # The memory kept the reflection and its outcome.
+    listed = _run("memory", "list", "--json", tmp_path=tmp_path)
+    assert any(e["diagnosis"] == "grasp_slip" and e["outcome"] == "success"
+               for e in json.loads(listed.stdout))
+
+
+@pytest.mark.parametrize("command, words", [
+    ("put the pineapple in the yellow plate", "pineapple"),
+    ("dance a jig", "rule brain understands"),
+])
+def test_absent_objects_and_unknown_grammar_exit_2_without_motion(tmp_path, command, words):
+    proc, res, _ = _episode(tmp_path, command, "--scene", "vla12_put_orange_in_yellow_plate")
+    assert proc.returncode == 2
+    assert res["status"] == "refused" and words in res["message"]
+    assert "act" not in res["nodes_visited"]
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--fault", "gremlins"], "known faults: grasp_slip"),
+    (["--brain", "oracle-of-delphi"], "known brains"),
+    (["--variant", "V9"], "choose V1"),
+    (["--scene", "no_such_scene"], "no_such_scene"),
+])
+def test_bad_options_are_one_line_errors(tmp_path, args, words):
+    proc = _run("run", "put the orange in the yellow plate", "--size", "160x120", *args,
+                tmp_path=tmp_path)
+    assert proc.returncode == 2
+    assert words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_graph_prints_the_topology_as_mermaid(tmp_path):
+    proc = _run("graph", "--mermaid", tmp_path=tmp_path)
+    assert proc.returncode == 0
+    for node in ("perceive", "plan", "act", "verify", "reflect"):
+        assert node in proc.stdout
