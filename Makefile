@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml setup.py constraints.txt motion/_astar.c
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/unimanip demo --out $(OUT)
+	$(VENV)/bin/unimanip run "put the orange in the yellow plate" --out $(OUT)
 
 test: $(STAMP)
 	$(PY) -m pytest
