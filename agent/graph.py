@@ -39,7 +39,7 @@ from pydantic import ValidationError
 from unimanip.agent.brains.base import (Brain, BrainError, BrainOutputError, PlanRequest,
                                         ReflectRequest, ToolSpec, VerifyRequest)
 from unimanip.agent.config import AgentConfig
-from unimanip.agent.ops import Op, Plan, Reflection, Verdict
+from unimanip.agent.ops import Diagnosis, Op, Plan, Reflection, Verdict
 from unimanip.agent.state import AgentState, initial_state
 from unimanip.agent.verify import Verifier
 from unimanip.embodiment import Embodiment, Observation
@@ -436,8 +436,6 @@ class Agent:
             error = str(exc)
         finally:
             self._add("brain", t)
-        from unimanip.agent.ops import Diagnosis
-
         return Reflection(diagnosis=Diagnosis.UNKNOWN, action="give_up",
                           explanation=f"{self.brain.name} gave no valid reflection: {error}")
 

@@ -216,3 +216,21 @@ def test_broken_model_folder_is_brain_error(tmp_path):
             brain.plan(plan_request())
         assert not isinstance(e.value, BrainOutputError)
         assert "could not load" in str(e.value) and str(tmp_path) in str(e.value)
+
+
+def test_tiny_model_through_the_agent_never_crashes(text_model, body, scene_graph, no_perception,
+                                                    monkeypatch):
+    """A random-weight model almost surely says nothing valid: the run must end in a clean
+    'no valid plan' (or, by luck, a valid plan) -- never an exception, never a bad motion."""
+    from unimanip.agent.brains.hf import HFBrain
+    from unimanip.agent.config import AgentConfig
+    from unimanip.agent.graph import Agent
+
+    brain = HFBrain(model_path=text_model, max_new_tokens=12)
+    agent = Agent(body, brain, no_perception, AgentConfig(memory=False, max_brain_retries=1))
+    agent.sosg.__dict__.update(scene_graph.__dict__)
+    monkeypatch.setattr(agent, "_scan", lambda: 0)
+    state = agent.run("put the orange in the yellow plate")
+    assert state["status"] in ("failed", "refused", "succeeded")
+    if state["status"] == "failed":
+        assert "no valid plan" in state["message"] and not body.moved

@@ -260,3 +260,37 @@ def test_server_down_is_brain_error_quickly():
     assert time.perf_counter() - t0 < 10.0
     assert not isinstance(e.value, BrainOutputError)
     assert url in str(e.value) and "--brain-url" in str(e.value)
+
+
+# --- through the agent: a valid plan runs, garbage ends in "no valid plan" with no motion ---
+
+
+def _agent_with(brain_obj, body, scene_graph, no_perception, monkeypatch):
+    from unimanip.agent.config import AgentConfig
+    from unimanip.agent.graph import Agent
+
+    agent = Agent(body, brain_obj, no_perception, AgentConfig(memory=False, max_brain_retries=1))
+    agent.sosg.__dict__.update(scene_graph.__dict__)
+    monkeypatch.setattr(agent, "_scan", lambda: 0)
+    return agent
+
+
+def test_agent_with_a_garbage_server_fails_cleanly_without_motion(
+        server, brain, body, scene_graph, no_perception, monkeypatch):
+    server.replies = ["I would love to help!", '{"ops": [{"tool": "fly"}]}']
+    agent = _agent_with(brain, body, scene_graph, no_perception, monkeypatch)
+    state = agent.run("put the orange in the yellow plate")
+    assert state["status"] == "failed" and "no valid plan" in state["message"]
+    assert "fly" in state["message"]  # the last validation problem is reported
+    assert "refused" in server.prompt_text(-1)  # the retry carried the error
+    assert not body.moved and "act" not in state["nodes_visited"]
+
+
+def test_agent_with_a_valid_server_plan_acts(server, brain, body, scene_graph, no_perception,
+                                             monkeypatch):
+    server.replies = [json.dumps({"ops": [{"tool": "operate", "args": {"t": [0, 0, 0.02]},
+                                           "expect": [{"kind": "pose_reached"}]}]})]
+    agent = _agent_with(brain, body, scene_graph, no_perception, monkeypatch)
+    state = agent.run("lift the gripper by two centimetres")
+    assert state["status"] == "succeeded", state["message"]
+    assert body.trajectories == 1
