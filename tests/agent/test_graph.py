@@ -1,7 +1,6 @@
 """The Agent Logic Graph: topology, plan validation with bounded retries, no motion on
 invalid plans, tool plugins reaching the brain's schema."""
 
-import numpy as np
 import pytest
 
 from unimanip.agent.brains.base import BrainOutputError
