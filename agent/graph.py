@@ -238,8 +238,11 @@ class Agent:
                               reason="ok" if (result.ok or result.moved) else result.message)
         else:
             t = time.perf_counter()
+            nested = self.timings_ms.get("perception", 0.0)
             evidence = self.verifier.evidence(op, result)
+            nested = self.timings_ms.get("perception", 0.0) - nested  # its look, counted once
             self._add("perception", t)
+            self.timings_ms["perception"] -= nested
             verdict = self._ask_verdict(state["command"], op, evidence)
         update: dict[str, Any] = {"last_verdict": verdict.model_dump()}
         pending = state.get("pending_repair")
@@ -459,7 +462,7 @@ class Agent:
 
     def _look(self, point_m: np.ndarray) -> Optional[float]:
         """Look down at ``point_m`` and fold the frame in; the frame's stamp, or None."""
-        q = self.body.observe().joint_positions
+        q = self.body.state().joint_positions
         try:
             view = look_at(self.kin, np.asarray(point_m) * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
                            tilt_rad=0.0, yaw_rad=0.0)
@@ -468,7 +471,7 @@ class Agent:
             return None
         rise(self.ctx)
         self.body.follow_joint_trajectory(smoothstep_move(
-            self.body.observe().joint_positions, view.q, self.body.spec.velocity_limits,
+            self.body.state().joint_positions, view.q, self.body.spec.velocity_limits,
             self.config.speed_scale))
         obs = self.body.observe()
         self.ctx.frames.append(obs)
@@ -479,7 +482,7 @@ class Agent:
     def _revise_after_failure(self) -> None:
         """G_ref: rescan; what should be in view but was not seen is marked gone, and a
         gripper that reads empty holds nothing."""
-        obs = self.body.observe()
+        obs = self.body.state()
         if obs.gripper_opening_m < 0.002 and self.ctx.holding:
             self.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
             self.ctx.holding = None
@@ -491,8 +494,8 @@ class Agent:
             if node.last_seen_s >= stamp or node.id == self.ctx.holding:
                 continue
             if any(_in_view(f, node.position_m) for f in self.ctx.frames):
-                self.sosg.mark_absent(node.id, self.body.observe().stamp_s, source="reflect")
-        self.sosg.relations_from_geometry(self.body.observe().stamp_s)
+                self.sosg.mark_absent(node.id, self.body.state().stamp_s, source="reflect")
+        self.sosg.relations_from_geometry(self.body.state().stamp_s)
 
     def _load_sosg(self, data: dict) -> None:
         fresh = SOSG.from_dict(data)
@@ -577,7 +580,7 @@ class Agent:
 
     def _out(self, state: AgentState, node: str, entry: dict, t0: float, **update) -> dict:
         entry = _jsonable({**entry, "t_wall_s": round(time.perf_counter() - self._started, 3),
-                           "t_robot_s": round(float(self.body.observe().stamp_s), 3)})
+                           "t_robot_s": round(float(self.body.state().stamp_s), 3)})
         t = time.perf_counter()
         update.update(trace=[*state.get("trace", []), entry],
                       nodes_visited=[*state.get("nodes_visited", []), node],

@@ -51,7 +51,7 @@ class Verifier:
         checks: dict[str, bool] = {"tool succeeded": bool(result.ok)}
         measures: dict[str, float] = {}
         reasons: list[str] = [] if result.ok else [result.message or "the tool failed"]
-        obs = self.body.observe()
+        obs = self.body.state()
         measures["gripper_opening_m"] = float(obs.gripper_opening_m)
         stamp: Optional[float] = None
         for e in op.expect:

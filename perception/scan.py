@@ -45,7 +45,7 @@ def scan(body: Embodiment, perception: Perception, queries: Sequence[str] = (),
     graph = sosg if sosg is not None else SOSG()
     out = ScanResult(PerceptionResult(graph, backend=perception.detector.name,
                                       ground_truth=perception.ground_truth))
-    q_now = body.observe().joint_positions
+    q_now = body.state().joint_positions
     for view in scan_views(kin, spec.observe_q, intrinsics=intrinsics):
         q_now = _look(body, perception, q_now, view.q, queries, out, speed_scale)
     looked: set[str] = set()

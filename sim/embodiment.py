@@ -16,6 +16,7 @@ from unimanip.embodiment import (
     GripperResult,
     JointTrajectory,
     Observation,
+    RobotState,
     TrajectoryResult,
     TrajectoryStatus,
 )
@@ -63,6 +64,14 @@ class SimEmbodiment(EmbodimentBase):
             base_T_tcp=base_T_world @ w.link_pose(w.tcp_link),
             stamp_s=w.sim_time_s,
         )
+
+    def state(self) -> RobotState:
+        """Proprioception without rendering a frame."""
+        w = self.world
+        base_T_world = invert(w.world_T_base())
+        return RobotState(joint_positions=w.arm_q(), gripper_opening_m=w.gripper_opening(),
+                          base_T_tcp=base_T_world @ w.link_pose(w.tcp_link),
+                          stamp_s=w.sim_time_s)
 
     # -- acting -----------------------------------------------------------------------
 

@@ -80,14 +80,11 @@ class MotionService:
         return self.planner(True, speed_scale).plan(q_start, goal_T, occ)
 
 
-def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
-                 margin_px: int = 4) -> Optional[Observation]:
-    """Of ``frames``, the one that sees all of ``points_m`` (N, 3) from most nearly above.
-
-    A point is seen when it projects inside the image by ``margin_px``. If no frame sees
-    all of them, the one seeing the most (ties: the latest) is returned; None for none.
-    """
-    best, best_key = None, None
+def frames_seeing(frames: Sequence[Observation], points_m: np.ndarray, k: int = 3,
+                  margin_px: int = 4) -> list[Observation]:
+    """Up to ``k`` of ``frames``, best first: the most of ``points_m`` (N, 3) in view (by
+    ``margin_px``), then the most nearly straight down, then the latest."""
+    ranked = []
     pts = np.atleast_2d(points_m)
     for i, obs in enumerate(frames):
         K = obs.intrinsics.K
@@ -98,10 +95,16 @@ def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
             if uv is not None and margin_px <= uv[0] < w - margin_px and margin_px <= uv[1] < h - margin_px:
                 seen += 1
         down = -float(obs.base_T_camera[2, 2])  # optical axis . (-z): 1 = straight down
-        key = (seen, down, i)
-        if best_key is None or key > best_key:
-            best, best_key = obs, key
-    return best
+        ranked.append(((seen, down, i), obs))
+    ranked.sort(key=lambda r: r[0], reverse=True)
+    return [obs for _, obs in ranked[:k]]
+
+
+def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
+                 margin_px: int = 4) -> Optional[Observation]:
+    """The best of :func:`frames_seeing`, or None without frames."""
+    best = frames_seeing(frames, points_m, k=1, margin_px=margin_px)
+    return best[0] if best else None
 
 
 def box_corners(centre_m: np.ndarray, extents_m: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:

@@ -33,7 +33,7 @@ from unimanip.motion.occupancy import ExclusionBox
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.motion.views import look_at
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
-from unimanip.tools.motion_support import (box_corners, frame_seeing, planning_failure,
+from unimanip.tools.motion_support import (box_corners, frames_seeing, planning_failure,
                                            trajectory_failure, yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
@@ -133,10 +133,10 @@ class MoveTo(Tool):
             [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
         width = args.aperture_m or node.kinematic.aperture_m
         ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
-        frames = [obs] if obs is not None else ctx.frames
-        view = frame_seeing(frames, box_corners(node.position_m, node.kinematic.extents_m))
+        corners = box_corners(node.position_m, node.kinematic.extents_m)
+        views = ([obs] if obs is not None else []) + frames_seeing(ctx.frames, corners, k=2)
         exclude = [_node_box(node, margin_m=0.015)]
-        goal, res = _first_that_plans(ctx, goals, "to the grasp", view, exclude, ctx.speed_scale)
+        goal, res = _first_that_plans(ctx, goals, "to the grasp", views, exclude, ctx.speed_scale)
         if res is not None:
             return res
         closed = ctx.body.set_gripper(0.0, force_n=40.0)
@@ -153,7 +153,7 @@ class MoveTo(Tool):
         lift = goal.copy()
         lift[2, 3] = TRANSIT_Z_M
         res = _move(ctx, lift, "lift", None, (), ctx.carry_speed_scale, straight=True)
-        opening = ctx.body.observe().gripper_opening_m
+        opening = ctx.body.state().gripper_opening_m
         data["opening_lifted_m"] = opening
         if res is not None:
             res.data.update(data)
@@ -161,12 +161,12 @@ class MoveTo(Tool):
         if opening < HOLD_MIN_OPENING_M:
             _lost(ctx)
             # Where it fell is unknown: the node is gone until perception finds it again.
-            ctx.sosg.mark_absent(node.id, ctx.body.observe().stamp_s, source=self.name)
+            ctx.sosg.mark_absent(node.id, ctx.body.state().stamp_s, source=self.name)
             return ToolResult(False, f"{node.id} slipped out while lifting", "grasp_slip",
                               data, moved=True)
         # The object now travels with the gripper: keep its node where it hangs, so that a
         # later look matches it rather than a stale spot on the table.
-        obs_now = ctx.body.observe()
+        obs_now = ctx.body.state()
         held_T = node.pose.copy()
         held_T[:3, 3] = obs_now.base_T_tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m
                                                       - node.kinematic.extents_m[2] / 2]
@@ -197,20 +197,24 @@ class MoveTo(Tool):
         step = math.pi / 2 if _square(node) else math.pi
         n = int(round(2 * math.pi / step))
         return yaws_by_margin(ctx.planner, goal[:3, 3], [yaw + k * step for k in range(n)],
-                              ctx.body.observe().joint_positions)
+                              ctx.body.state().joint_positions)
 
-    def _look_at(self, node: Node, ctx: ToolContext) -> Optional[Observation]:
+    def _look_at(self, node: Node, ctx: ToolContext,
+                 speed: Optional[float] = None) -> Optional[Observation]:
         """Put the camera above the object and take one frame (None if it cannot)."""
         kin, body = ctx.kinematics, ctx.body
-        q = body.observe().joint_positions
+        q = body.state().joint_positions
         try:
             view = look_at(kin, node.position_m * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
                            tilt_rad=0.0, yaw_rad=0.0)
         except UniManipError as exc:
             ctx.log(f"no look at {node.id}: {exc}")
             return None
-        body.follow_joint_trajectory(smoothstep_move(q, view.q, body.spec.velocity_limits,
-                                                     ctx.speed_scale))
+        res = body.follow_joint_trajectory(smoothstep_move(
+            q, view.q, body.spec.velocity_limits, speed or ctx.speed_scale))
+        if not res.reached:
+            ctx.log(f"look at {node.id}: {res.status.value} {res.message}")
+            return None
         obs = body.observe()
         ctx.frames.append(obs)
         return obs
@@ -223,15 +227,23 @@ class MoveTo(Tool):
                               "not_holding")
         if ctx.holding == node.id:
             return ToolResult(False, f"cannot put {node.id} {args.relation} itself", "bad_target")
-        held = ctx.sosg.get(ctx.holding)
         spec = ctx.body.spec
+        # Look at the destination first: its pose from a frame centred on it, and a
+        # single-view occupancy that sees all of it (a container at the edge of the scan
+        # views is partly unknown space there, which the planner must treat as occupied).
+        look = self._look_at(node, ctx, speed=ctx.carry_speed_scale)
+        if look is not None and ctx.refresh is not None:
+            ctx.refresh(look)
+            if args.node in ctx.sosg and ctx.sosg.get(args.node).present:
+                node = ctx.sosg.get(args.node)
+        held = ctx.sosg.get(ctx.holding)
         xy, surface_z = self.place_spot(args, node, held, ctx)
         reach_below = max(ctx.held_hang_m, spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
         z = surface_z + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m
-        frames = ctx.frames
-        view = frame_seeing(frames, box_corners(node.position_m, node.kinematic.extents_m))
+        views = ([look] if look is not None else []) + \
+            frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m), k=2)
         exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
-        q_now = ctx.body.observe()
+        q_now = ctx.body.state()
         yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
         # A two-finger release is symmetric under a half turn. Candidates: the current
         # heading, and the heading turned with the base (the wrist joint then stays where
@@ -242,13 +254,13 @@ class MoveTo(Tool):
             (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
              or cands[:3])
         goal, res = _first_that_plans(ctx, [top_down((xy[0], xy[1], z), y) for y in yaws],
-                                      f"carry to {node.id}", view, exclude,
+                                      f"carry to {node.id}", views, exclude,
                                       ctx.carry_speed_scale)
         data = {"place_T": goal.tolist(), "surface_z_m": surface_z}
         if res is not None:
             res.data.update(data)
             return res
-        before = ctx.body.observe().gripper_opening_m
+        before = ctx.body.state().gripper_opening_m
         data["opening_before_release_m"] = before
         ctx.body.set_gripper(spec.gripper_max_width_m)
         placed = ctx.holding
@@ -257,7 +269,7 @@ class MoveTo(Tool):
             # Where it should now rest; the verifier's look confirms or corrects it.
             rest_T = held.pose.copy()
             rest_T[:3, 3] = [xy[0], xy[1], surface_z + held.kinematic.extents_m[2] / 2]
-            ctx.sosg.update_pose(placed, rest_T, ctx.body.observe().stamp_s, source=self.name)
+            ctx.sosg.update_pose(placed, rest_T, ctx.body.state().stamp_s, source=self.name)
         up = goal.copy()
         up[2, 3] = max(TRANSIT_Z_M, z)
         res = _move(ctx, up, "retreat", None, (), ctx.speed_scale, straight=True)
@@ -265,7 +277,7 @@ class MoveTo(Tool):
             res.data.update(data)
             return res
         if before < HOLD_MIN_OPENING_M:
-            ctx.sosg.mark_absent(placed, ctx.body.observe().stamp_s, source=self.name)
+            ctx.sosg.mark_absent(placed, ctx.body.state().stamp_s, source=self.name)
             return ToolResult(False, f"{placed} was no longer in the gripper when it arrived "
                               f"over {node.id}", "grasp_slip", data, moved=True)
         return ToolResult(True, f"released {placed} {args.relation} {node.id}", data=data,
@@ -312,9 +324,9 @@ class MoveTo(Tool):
         p[2] = max(TRANSIT_Z_M, p[2] + node.kinematic.extents_m[2] / 2 + 0.1)
         yaw = args.yaw_rad if args.yaw_rad is not None else natural_yaw(p[:2], 0.0, math.pi)
         goal = top_down(p, yaw)
-        view = frame_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
+        views = frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
         speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
-        res = _move(ctx, goal, f"above {node.id}", view, (), speed)
+        _, res = _first_that_plans(ctx, [goal], f"above {node.id}", views, (), speed)
         return res or ToolResult(True, f"above {node.id}", data={"goal_T": goal.tolist()},
                                  moved=True)
 
@@ -359,7 +371,7 @@ def _lost(ctx: ToolContext) -> None:
 
 def rise(ctx: ToolContext) -> Optional[ToolResult]:
     """If the tcp is low (after a failed grasp), go straight up to the transit height."""
-    T = ctx.body.observe().base_T_tcp
+    T = ctx.body.state().base_T_tcp
     if T[2, 3] >= TRANSIT_Z_M - 0.03:
         return None
     up = T.copy()
@@ -368,15 +380,20 @@ def rise(ctx: ToolContext) -> Optional[ToolResult]:
 
 
 def _first_that_plans(ctx: ToolContext, goals: list[np.ndarray], what: str,
-                      view: Optional[Observation], exclude, speed: float):
-    """Run the motion to the first of ``goals`` that plans: (goal, None) on arrival,
-    (goal, failure) if it failed on the way; raises the last PlanningError if none plans."""
+                      views: list[Observation], exclude, speed: float):
+    """Run the motion to the first goal that plans, trying each goal with each view's
+    occupancy in turn (best view first: a goal that one frame saw only partly is unknown,
+    hence occupied, space there, and free in a frame that saw it whole).
+
+    Returns (goal, None) on arrival, (goal, failure) if it failed on the way; raises the
+    last PlanningError if nothing plans (nothing has moved then)."""
     last: Optional[PlanningError] = None
     for goal in goals:
-        try:
-            return goal, _move(ctx, goal, what, view, exclude, speed)
-        except PlanningError as exc:
-            last = exc
+        for view in (views or [None]):
+            try:
+                return goal, _move(ctx, goal, what, view, exclude, speed)
+            except PlanningError as exc:
+                last = exc
     raise last  # type: ignore[misc]
 
 
@@ -386,7 +403,7 @@ def _move(ctx: ToolContext, goal: np.ndarray, what: str, view: Optional[Observat
     Planning errors propagate (nothing has moved for this segment)."""
     if ctx.should_stop():
         return ToolResult(False, "stopped by the user", "interrupted")
-    q = ctx.body.observe().joint_positions
+    q = ctx.body.state().joint_positions
     motion = ctx.planner.plan(q, goal, speed, obs=view, exclude=exclude, straight=straight)
     ctx.motions.append({"what": what, "duration_s": float(motion.trajectory.times_s[-1]),
                         "waypoints": int(len(motion.trajectory.times_s)),

@@ -87,7 +87,7 @@ class Operate(Tool):
 
     def run(self, args: OperateArgs, ctx: ToolContext) -> ToolResult:
         body = ctx.body
-        obs = body.observe()
+        obs = body.state()
         goal = increment(obs.base_T_tcp, args.frame, args.t, args.r)
         data = {"start_T": obs.base_T_tcp.tolist(), "goal_T": goal.tolist(), "frame": args.frame}
         if ctx.should_stop():

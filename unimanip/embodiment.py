@@ -83,6 +83,20 @@ class Observation:
 
 
 @dataclass
+class RobotState:
+    """Proprioception alone: what the robot reports without a camera frame (cheap; a real
+    arm streams it at hundreds of hertz, the camera at 30)."""
+
+    joint_positions: np.ndarray
+    """(n,) arm joint angles, radians."""
+    gripper_opening_m: float
+    base_T_tcp: np.ndarray
+    """(4, 4) tool centre point in F_b."""
+    stamp_s: float = 0.0
+    odometry: Optional[Odometry] = None
+
+
+@dataclass
 class JointTrajectory:
     """A time-stamped joint-space path: ``positions[i]`` is to be reached at ``times_s[i]``."""
 
@@ -173,6 +187,8 @@ class Embodiment(Protocol):
 
     def observe(self) -> Observation: ...
 
+    def state(self) -> RobotState: ...
+
     def follow_joint_trajectory(self, trajectory: JointTrajectory,
                                 stop_on_contact: bool = True) -> TrajectoryResult: ...
 
@@ -207,6 +223,12 @@ class EmbodimentBase:
     @property
     def is_mobile(self) -> bool:
         return False
+
+    def state(self) -> RobotState:
+        """Proprioception; this default takes a whole observation (override it cheaply)."""
+        obs = self.observe()  # type: ignore[attr-defined]
+        return RobotState(obs.joint_positions, obs.gripper_opening_m, obs.base_T_tcp,
+                          obs.stamp_s, obs.odometry)
 
     def drive(self, v_mps: float, omega_radps: float, duration_s: float) -> Odometry:
         raise RobotError(f"{self.spec.title} is a fixed arm; it has no base to drive")
