@@ -49,11 +49,11 @@ from unimanip.motion.ik import RelaxedIKConfig
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.planner import PlannerConfig
 from unimanip.motion.trajectory import smoothstep_move
-from unimanip.motion.views import look_at, project
+from unimanip.motion.views import look_at
 from unimanip.perception.pipeline import Perception
 from unimanip.perception.scan import scan
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
-from unimanip.tools.motion_support import MotionService
+from unimanip.tools.motion_support import MotionService, in_view
 from unimanip.tools.move_to import LOOK_HEIGHT_M, rise
 from unimanip.tools.registry import toolset
 
@@ -493,7 +493,7 @@ class Agent:
             # was not re-detected (a fruit now lies in it) is still there.
             if node.last_seen_s >= stamp or node.id == self.ctx.holding:
                 continue
-            if any(_in_view(f, node.position_m) for f in self.ctx.frames):
+            if any(in_view(f, node.position_m) for f in self.ctx.frames):
                 self.sosg.mark_absent(node.id, self.body.state().stamp_s, source="reflect")
         self.sosg.relations_from_geometry(self.body.state().stamp_s)
 
@@ -638,15 +638,6 @@ def _validated(value, model):
     except ValidationError as exc:
         raise BrainOutputError(f"not a valid {model.__name__}: {exc.errors()[0]['msg']}",
                                raw=str(value)[:2000]) from None
-
-
-def _in_view(obs: Observation, point_m: np.ndarray, margin: float = 0.08) -> bool:
-    uv = project(obs.base_T_camera, obs.intrinsics.K, point_m)
-    if uv is None:
-        return False
-    w, h = obs.intrinsics.width, obs.intrinsics.height
-    # The bottom band of the image is behind the fingers: not "in view".
-    return margin * w <= uv[0] <= (1 - margin) * w and margin * h <= uv[1] <= 0.75 * h
 
 
 def _jsonable(x):

@@ -107,6 +107,16 @@ def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
     return best[0] if best else None
 
 
+def in_view(obs: Observation, point_m, margin: float = 0.06, finger_band: float = 0.22) -> bool:
+    """Whether ``point_m`` (F_b) projects inside ``obs``'s image, ``margin`` (a fraction)
+    from its sides and above the bottom ``finger_band``, which the fingers hide."""
+    uv = project(obs.base_T_camera, obs.intrinsics.K, point_m)
+    if uv is None:
+        return False
+    w, h = obs.intrinsics.width, obs.intrinsics.height
+    return margin * w <= uv[0] <= (1 - margin) * w and margin * h <= uv[1] <= (1 - finger_band) * h
+
+
 def box_corners(centre_m: np.ndarray, extents_m: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
     """The 8 corners (8, 3) of a box with full side lengths ``extents_m``."""
     R = np.eye(3) if R is None else R

@@ -33,7 +33,7 @@ from unimanip.motion.occupancy import ExclusionBox
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.motion.views import look_at
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
-from unimanip.tools.motion_support import (box_corners, frames_seeing, planning_failure,
+from unimanip.tools.motion_support import (box_corners, frames_seeing, in_view, planning_failure,
                                            trajectory_failure, yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
@@ -237,7 +237,8 @@ class MoveTo(Tool):
             if args.node in ctx.sosg and ctx.sosg.get(args.node).present:
                 node = ctx.sosg.get(args.node)
         held = ctx.sosg.get(ctx.holding)
-        xy, surface_z = self.place_spot(args, node, held, ctx)
+        frames = ([look] if look is not None else []) + list(ctx.frames)
+        spots, surface_z = self.place_spots(args, node, held, ctx, frames)
         reach_below = max(ctx.held_hang_m, spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
         z = surface_z + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m
         views = ([look] if look is not None else []) + \
@@ -245,17 +246,21 @@ class MoveTo(Tool):
         exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
         q_now = ctx.body.state()
         yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
-        # A two-finger release is symmetric under a half turn. Candidates: the current
-        # heading, and the heading turned with the base (the wrist joint then stays where
-        # it is), each up to a half turn; ranked by joint-limit margin at the goal.
-        turn = math.atan2(xy[1], xy[0]) - math.atan2(q_now.base_T_tcp[1, 3], q_now.base_T_tcp[0, 3])
-        cands = [yaw_now + d + k * math.pi for d in (0.0, turn) for k in (0, -1, 1)]
-        yaws = [args.yaw_rad] if args.yaw_rad is not None else \
-            (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
-             or cands[:3])
-        goal, res = _first_that_plans(ctx, [top_down((xy[0], xy[1], z), y) for y in yaws],
-                                      f"carry to {node.id}", views, exclude,
+        goals = []
+        for xy in spots:
+            # A two-finger release is symmetric under a half turn. Candidates: the current
+            # heading, and the heading turned with the base (the wrist joint then stays
+            # where it is), each up to a half turn; ranked by joint-limit margin there.
+            turn = math.atan2(xy[1], xy[0]) - math.atan2(q_now.base_T_tcp[1, 3],
+                                                         q_now.base_T_tcp[0, 3])
+            cands = [yaw_now + d + k * math.pi for d in (0.0, turn) for k in (0, -1, 1)]
+            yaws = [args.yaw_rad] if args.yaw_rad is not None else \
+                (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
+                 or cands[:3])
+            goals += [top_down((xy[0], xy[1], z), y) for y in yaws[:3]]
+        goal, res = _first_that_plans(ctx, goals, f"carry to {node.id}", views, exclude,
                                       ctx.carry_speed_scale)
+        xy = goal[:2, 3]
         data = {"place_T": goal.tolist(), "surface_z_m": surface_z}
         if res is not None:
             res.data.update(data)
@@ -283,39 +288,47 @@ class MoveTo(Tool):
         return ToolResult(True, f"released {placed} {args.relation} {node.id}", data=data,
                           moved=True)
 
-    def place_spot(self, args: MoveToArgs, node: Node, held: Node,
-                   ctx: ToolContext) -> tuple[np.ndarray, float]:
-        """Release point xy (F_b) and the height of the surface under it, metres."""
+    def place_spots(self, args: MoveToArgs, node: Node, held: Node, ctx: ToolContext,
+                    frames: list[Observation]) -> tuple[list[np.ndarray], float]:
+        """Release points xy (F_b), best first, and the height of the surface under them."""
         top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
         xy = node.position_m[:2] + np.asarray(args.offset_m[:2])
         if args.relation == "on":
-            return xy, top
+            return [xy], top
         if args.relation == "in":
             height = float(node.kinematic.extents_m[2])
             floor = top if height < SHALLOW_CONTAINER_M else top - 0.5 * height
-            return xy, floor
-        return self._spot_near(node, held, ctx) + np.asarray(args.offset_m[:2]), 0.0
+            return [xy], floor
+        spots = self._spots_near(node, held, ctx, frames)
+        return [s + np.asarray(args.offset_m[:2]) for s in spots], 0.0
 
-    def _spot_near(self, ref: Node, held: Node, ctx: ToolContext) -> np.ndarray:
-        """A free, reachable spot beside ``ref`` (clear of the other nodes' footprints)."""
+    def _spots_near(self, ref: Node, held: Node, ctx: ToolContext,
+                    frames: list[Observation], k: int = 4) -> list[np.ndarray]:
+        """Free, reachable spots beside ``ref``: seen by a frame first (an unseen spot is
+        unknown space, which the planner treats as occupied), then by clearance from the
+        other nodes' footprints."""
         spec = ctx.body.spec
-        r_ref, r_held = _radius(ref), _radius(held)
+        r_held = _radius(held)
         half_span = spec.gripper_max_width_m / 2 + 0.015  # open pads plus their thickness
-        gap = r_ref + max(r_held, half_span) + 0.01
         others = [n for n in ctx.sosg.nodes() if n.id not in (ref.id, held.id)]
-        best, best_clear = None, -math.inf
+        scored = []
         for ang in np.linspace(-math.pi, math.pi, 24, endpoint=False):
+            # Out from the reference's footprint edge in this direction (not its diagonal:
+            # beside a banana's long side is 2 cm from its centre line, not 8), far enough
+            # for the open fingers, near enough to be next to it.
+            gap = _edge_distance(ref, ang) + max(r_held, half_span) + 0.01
             xy = ref.position_m[:2] + gap * np.array([math.cos(ang), math.sin(ang)])
             r = float(np.hypot(*xy))
             if not (spec.min_reach_m + 0.02 <= r <= spec.reach_m - 0.02):
                 continue
             clear = min((float(np.linalg.norm(xy - n.position_m[:2])) - _radius(n)
                          for n in others), default=1.0)
-            if clear > best_clear:
-                best, best_clear = xy, clear
-        if best is None:
+            seen = any(in_view(f, np.append(xy, 0.0)) for f in frames)
+            scored.append(((seen, min(clear, 0.05), clear), xy))
+        if not scored:
             raise ToolArgumentError(f"move_to: no reachable spot next to {ref.id}")
-        return best
+        scored.sort(key=lambda s: s[0], reverse=True)
+        return [xy for _, xy in scored[:k]]
 
     # -- plain transit ---------------------------------------------------------------------
 
@@ -351,6 +364,14 @@ def _square(node: Node) -> bool:
     a sphere or box whose two footprint sides differ by at most 15 %."""
     a, b = sorted(float(v) for v in node.kinematic.extents_m[:2])
     return node.physical.shape in ("sphere", "box") and a > 0 and b / a <= 1.15
+
+
+def _edge_distance(node: Node, direction_rad: float) -> float:
+    """Distance from the node's centre to its footprint rectangle's edge along a base-frame
+    direction, metres."""
+    hx, hy = (max(float(v), 1e-3) / 2 for v in node.kinematic.extents_m[:2])
+    phi = direction_rad - node.kinematic.yaw_rad
+    return 1.0 / max(abs(math.cos(phi)) / hx, abs(math.sin(phi)) / hy)
 
 
 def _radius(node: Node) -> float:
