@@ -53,7 +53,7 @@ from unimanip.motion.views import look_at
 from unimanip.perception.pipeline import Perception
 from unimanip.perception.scan import scan
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
-from unimanip.tools.motion_support import MotionService, in_view
+from unimanip.tools.motion_support import MotionService, box_corners, in_view
 from unimanip.tools.move_to import LOOK_HEIGHT_M, rise
 from unimanip.tools.registry import toolset
 
@@ -493,7 +493,10 @@ class Agent:
             # was not re-detected (a fruit now lies in it) is still there.
             if node.last_seen_s >= stamp or node.id == self.ctx.holding:
                 continue
-            if any(in_view(f, node.position_m) for f in self.ctx.frames):
+            # Gone only if some frame saw all of where it was, clear of the image borders
+            # and the fingers (an object at a frame's edge is often just not detected).
+            corners = box_corners(node.position_m, node.kinematic.extents_m, node.pose[:3, :3])
+            if any(all(in_view(f, c) for c in corners) for f in self.ctx.frames):
                 self.sosg.mark_absent(node.id, self.body.state().stamp_s, source="reflect")
         self.sosg.relations_from_geometry(self.body.state().stamp_s)
 

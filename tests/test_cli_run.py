@@ -84,3 +84,27 @@ def test_graph_prints_the_topology_as_mermaid(tmp_path):
     assert proc.returncode == 0
     for node in ("perceive", "plan", "act", "verify", "reflect"):
         assert node in proc.stdout
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_cleanly_and_keeps_the_trace(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "ep"
+    proc = subprocess.Popen([str(EXE), "run", "put the orange in the yellow plate", "--size",
+                             "320x240", "--no-video", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={"UNIMANIP_MEMORY_DIR": str(tmp_path / "memory"),
+                                 "PATH": str(EXE.parent), "HOME": str(tmp_path),
+                                 "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"})
+    deadline = time.time() + 240
+    for line in proc.stdout:
+        if " plan " in line or time.time() > deadline:
+            break
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr
+    trace = json.loads((out / "trace.json").read_text())
+    assert trace["status"] == "interrupted" and trace["trace"][0]["node"] == "perceive"
