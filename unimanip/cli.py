@@ -283,6 +283,8 @@ def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Folder fo
 
 # The agent's commands (run, tools, brains, memory, graph) live in their own module.
 from unimanip import cli_agent  # noqa: E402,F401  (registers its commands on `app`)
+from unimanip import cli_eval  # noqa: E402,F401
+from unimanip import cli_prompts  # noqa: E402,F401
 
 
 def main() -> None:

@@ -1,0 +1,1 @@
+"""The prompt harness command (``unimanip eval-prompts``). Registered by unimanip.cli."""
