@@ -57,7 +57,50 @@ def test_release_without_holding_fails_without_motion(body, scene_graph):
 
 
 def test_fixed_arm_gets_the_two_fixed_tools(body):
-    assert {"move_to", "operate"} <= set(toolset(body))
+    tools = set(toolset(body))
+    assert {"move_to", "operate"} <= tools and "navigate" not in tools
+
+
+class _MobileBody:
+    """A recording body on a planar base that integrates its drive commands."""
+
+    def __init__(self, body):
+        from unimanip.embodiment import Odometry
+
+        self.inner, self.odo = body, Odometry()
+        self.spec = body.spec
+
+    is_mobile = True
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def drive(self, v_mps, omega_radps, duration_s):
+        from unimanip.embodiment import Odometry
+
+        o = self.odo
+        yaw = o.yaw_rad + omega_radps * duration_s
+        self.odo = Odometry(o.x_m + v_mps * duration_s * math.cos(o.yaw_rad),
+                            o.y_m + v_mps * duration_s * math.sin(o.yaw_rad), yaw)
+        return self.odo
+
+    def odometry(self):
+        return self.odo
+
+
+def test_a_mobile_base_gets_navigate_and_docks(body, scene_graph):
+    mobile = _MobileBody(body)
+    tools = toolset(mobile)
+    assert {"move_to", "operate", "navigate"} <= set(tools)
+    ctx = _ctx(mobile, scene_graph)
+    plate = scene_graph.get("plate_1").position_m
+    result = tools["navigate"].run(tools["navigate"].prepare(
+        {"node": "plate_1", "d_goal_m": 0.2}, ctx), ctx)
+    assert result.ok, result.message
+    now = scene_graph.get("plate_1").position_m
+    assert np.hypot(*now[:2]) == pytest.approx(0.2, abs=0.01)
+    assert abs(now[1]) < 0.01  # faces it
+    assert np.hypot(*plate[:2]) == pytest.approx(result.data["d_obj_m"])
 
 
 def test_increment_in_base_and_ee_frames():
