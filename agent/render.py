@@ -45,9 +45,11 @@ def render_alg(compiled, out_png: str | Path, title: str = "Agent Logic Graph") 
             rad = 0.35
         if src == "verify" and dst == "act":
             rad = -0.5
+        if src == "plan" and dst == "__end__":
+            rad = -0.3  # over the top, clear of act and verify
         ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
                     arrowprops=dict(arrowstyle="-|>", lw=1.2, color="#555",
-                                    linestyle="--" if cond else "-", shrinkA=22, shrinkB=22,
+                                    linestyle="--" if cond else "-", shrinkA=30, shrinkB=30,
                                     connectionstyle=f"arc3,rad={rad}"))
     for n, (x, y) in pos.items():
         label = {"__start__": "START", "__end__": "END"}.get(n, n)
@@ -55,7 +57,7 @@ def render_alg(compiled, out_png: str | Path, title: str = "Agent Logic Graph") 
         ax.add_patch(plt.Circle((x, y), 0.38, color=colour, ec="#333", zorder=3))
         ax.text(x, y, label, ha="center", va="center", fontsize=9, zorder=4)
     ax.set_xlim(-0.6, 6.6)
-    ax.set_ylim(0.2, 2.8)
+    ax.set_ylim(0.2, 3.3)
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title(f"{title} (dashed: conditional edges)", fontsize=10)
