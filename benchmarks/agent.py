@@ -63,10 +63,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenes", default="", help="comma-separated subset (default: all)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    from unimanip.sim.scene import named_scenes
+    from unimanip.sim.scene import pick_and_place_scenes
 
     size = tuple(int(v) for v in args.size.split("x"))
-    names = sorted(named_scenes()) if not args.scenes else args.scenes.split(",")
+    names = sorted(pick_and_place_scenes()) if not args.scenes else args.scenes.split(",")
     settings = [("V3", None), ("V3", "grasp_slip"), ("V2", "grasp_slip")]
     jobs = [(n, s, v, f, size) for v, f in settings for n in names for s in range(args.seeds)]
     t0 = time.perf_counter()

@@ -38,9 +38,10 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    from unimanip.sim.scene import named_scenes
+    from unimanip.sim.scene import PICK_AND_PLACE_SUITES, named_scenes
 
-    names = [n for n, s in named_scenes().items() if args.suite in (None, s.suite)]
+    names = [n for n, s in named_scenes().items()
+             if (s.suite in PICK_AND_PLACE_SUITES if args.suite is None else s.suite == args.suite)]
     jobs = [(n, seed, args.robot) for n in names for seed in range(args.seeds)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:

@@ -162,11 +162,12 @@ def main(argv=None) -> int:
     ap.add_argument("--suite", default=None, help="only this suite (vla, clutter)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    from unimanip.sim.scene import named_scenes
+    from unimanip.sim.scene import PICK_AND_PLACE_SUITES, named_scenes
 
     w, h = (int(v) for v in args.size.lower().split("x"))
     backends = [b.strip() for b in args.backends.split(",") if b.strip()]
-    names = [n for n, s in named_scenes().items() if args.suite in (None, s.suite)]
+    names = [n for n, s in named_scenes().items()
+             if (s.suite in PICK_AND_PLACE_SUITES if args.suite is None else s.suite == args.suite)]
     jobs = [(n, s, b, (w, h)) for b in backends for n in names for s in range(args.seeds)]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:

@@ -10,9 +10,10 @@ from typing import Optional
 from unimanip.sim.config import SimConfig
 from unimanip.sim.embodiment import SimEmbodiment
 from unimanip.sim.judge import JudgeResult, judge
-from unimanip.sim.oracle import PickPlaceOracle
+from unimanip.sim.oracle import MultiPlaceOracle, PickPlaceOracle
+from unimanip.sim.oracle_articulated import ButtonOracle, DrawerOracle
 from unimanip.sim.render import VideoRecorder
-from unimanip.sim.scene import Scene
+from unimanip.sim.scene import Scene, TaskFamily
 from unimanip.sim.world import SimWorld
 
 
@@ -39,6 +40,20 @@ class EpisodeResult:
         }
 
 
+ORACLES = {
+    TaskFamily.PUT_IN: PickPlaceOracle, TaskFamily.PUT_ON: PickPlaceOracle,
+    TaskFamily.MOVE_TO: PickPlaceOracle, TaskFamily.MULTI_PLACE: MultiPlaceOracle,
+    TaskFamily.OPEN_DRAWER: DrawerOracle, TaskFamily.CLOSE_DRAWER: DrawerOracle,
+    TaskFamily.PRESS_BUTTON: ButtonOracle,
+}
+"""The scripted solution of each task family."""
+
+
+def oracle_for(world: SimWorld, body: SimEmbodiment) -> PickPlaceOracle:
+    """The scripted oracle that solves ``world``'s task through ``body``."""
+    return ORACLES[world.scene.task.family](world, body)
+
+
 def run_oracle_episode(scene: Scene, seed: int = 0, robot: Optional[str] = None,
                        config: Optional[SimConfig] = None,
                        video_path: Optional[Path] = None) -> EpisodeResult:
@@ -48,7 +63,7 @@ def run_oracle_episode(scene: Scene, seed: int = 0, robot: Optional[str] = None,
         body = SimEmbodiment(world)
         recorder = VideoRecorder(world, world.camera_link) if video_path else None
         t0 = world.sim_time_s
-        report = PickPlaceOracle(world, body).run()
+        report = oracle_for(world, body).run()
         verdict = judge(world)
         if recorder is not None:
             recorder.save(video_path)

@@ -12,6 +12,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+import pybullet as p
 
 from unimanip.geometry import invert
 from unimanip.sim.placement import MOVE_TO_SUCCESS_MARGIN_M
@@ -69,6 +70,15 @@ def _inside_container(world: SimWorld, instance_id: str, container_id: str,
 
 def judge(world: SimWorld) -> JudgeResult:
     """Judge the scene's task on the world's current physics state."""
+    family = world.scene.task.family
+    if family is TaskFamily.MULTI_PLACE:
+        return _judge_multi_place(world)
+    if family in (TaskFamily.OPEN_DRAWER, TaskFamily.CLOSE_DRAWER, TaskFamily.PRESS_BUTTON):
+        return _judge_fixture(world)
+    return _judge_single(world)
+
+
+def _judge_single(world: SimWorld) -> JudgeResult:
     scene = world.scene
     task = scene.task
     target = world.objects[task.target]
@@ -80,16 +90,9 @@ def judge(world: SimWorld) -> JudgeResult:
         checks["target_inside_container_footprint"] = inside
         checks["target_resting_on_container_floor"] = above and low
     elif task.family is TaskFamily.PUT_ON:
-        base = world.objects[task.container]
-        t_xy = world.object_pose(task.target)[:2, 3]
-        b_xy = world.object_pose(task.container)[:2, 3]
-        offset = float(np.linalg.norm(t_xy - b_xy))
-        lo, _ = world.object_aabb(task.target)
-        _, base_hi = world.object_aabb(task.container)
-        measures["horizontal_offset_m"] = offset
-        checks["target_centred_on_base"] = offset <= 0.5 * min(base.spec.extents_m[:2])
-        checks["target_resting_on_base"] = bool(lo[2] >= base_hi[2] - 0.01) and bool(
-            world.contacts_between(target.body_id, base.body_id))
+        ok_centred, ok_resting = _on_base(world, task.target, task.container, measures)
+        checks["target_centred_on_base"] = ok_centred
+        checks["target_resting_on_base"] = ok_resting
     elif task.family is TaskFamily.MOVE_TO:
         ref = world.objects[task.container]
         t_T, r_T = world.object_pose(task.target), world.object_pose(task.container)
@@ -100,18 +103,15 @@ def judge(world: SimWorld) -> JudgeResult:
         measures.update(distance_to_reference_m=dist, success_radius_m=limit, moved_m=moved)
         checks["target_next_to_reference"] = dist <= limit
         checks["target_on_table"] = bool(lo[2] <= 0.01)
-    else:  # pragma: no cover - the enum is closed
+    else:  # pragma: no cover - judge() dispatches the other families
         raise ValueError(task.family)
 
-    checks["target_released"] = (world.held_body != target.body_id
-                                 and not any(world.contacts_between(world.robot_id, target.body_id, link_a=f)
-                                             for f in world.finger_idx))
+    checks["target_released"] = _released(world, target.body_id)
     checks["target_at_rest"] = world.object_speed(task.target) < REST_SPEED_MPS
-    fell = [o.instance_id for o in world.objects.values() if world.object_aabb(o.instance_id)[0][2] < FELL_BELOW_M]
+    fell = _fell(world)
     checks["nothing_fell_off_table"] = not fell
     if task.family in (TaskFamily.PUT_IN, TaskFamily.PUT_ON):
-        up = world.object_pose(task.container)[:3, 2]
-        checks["container_upright"] = bool(up[2] > math.cos(math.radians(25)))
+        checks["container_upright"] = _upright(world, task.container)
 
     in_container = []
     if task.family is TaskFamily.PUT_IN:
@@ -119,11 +119,135 @@ def judge(world: SimWorld) -> JudgeResult:
             inside, above, low = _inside_container(world, d, task.container)
             if inside and low:
                 in_container.append(d)
+    return _result(world, checks, measures, target.grasped, in_container, fell)
+
+
+def _on_base(world: SimWorld, target_id: str, base_id: str,
+             measures: dict | None = None) -> tuple[bool, bool]:
+    """(target centred over the base's top, target resting on it)."""
+    base = world.objects[base_id]
+    t_xy = world.object_pose(target_id)[:2, 3]
+    b_xy = world.object_pose(base_id)[:2, 3]
+    offset = float(np.linalg.norm(t_xy - b_xy))
+    lo, _ = world.object_aabb(target_id)
+    _, base_hi = world.object_aabb(base_id)
+    if measures is not None:
+        measures["horizontal_offset_m"] = offset
+    centred = offset <= 0.5 * min(base.spec.extents_m[:2])
+    resting = bool(lo[2] >= base_hi[2] - 0.01) and bool(
+        world.contacts_between(world.objects[target_id].body_id, base.body_id))
+    return centred, resting
+
+
+def _released(world: SimWorld, body_id: int) -> bool:
+    return (world.held_body != body_id
+            and not any(world.contacts_between(world.robot_id, body_id, link_a=f)
+                        for f in world.finger_idx))
+
+
+def _fell(world: SimWorld) -> list[str]:
+    return [o.instance_id for o in world.objects.values()
+            if world.object_aabb(o.instance_id)[0][2] < FELL_BELOW_M]
+
+
+def _upright(world: SimWorld, instance_id: str) -> bool:
+    up = world.object_pose(instance_id)[:3, 2]
+    return bool(up[2] > math.cos(math.radians(25)))
+
+
+def _result(world: SimWorld, checks: dict[str, bool], measures: dict[str, float],
+            target_grasped: bool, in_container: list[str], fell: list[str]) -> JudgeResult:
+    scene = world.scene
     grasped = [d for d in scene.distractors if world.objects[d].grasped]
     success = all(checks.values())
     failed = [k for k, v in checks.items() if not v]
     reason = "ok" if success else "not " + failed[0].replace("_", " ")
     if fell:
         measures["fell_count"] = float(len(fell))
-    return JudgeResult(success, task.family.value, checks, reason, target.grasped,
+    return JudgeResult(success, scene.task.family.value, checks, reason, target_grasped,
                        grasped, in_container, measures)
+
+
+def _judge_multi_place(world: SimWorld) -> JudgeResult:
+    """Every goal met: each target in (or on) its own container, released and at rest.
+
+    Checks are named per goal, e.g. ``plastic_bottle_in_blue_bin`` (inside the
+    footprint and resting on the floor) or ``bread_on_plate``; ``target_grasped`` is
+    true when any goal's target was held (partial success), and ``measures`` counts the
+    goals met.
+    """
+    scene = world.scene
+    goals = scene.task.goals
+    checks: dict[str, bool] = {}
+    measures: dict[str, float] = {}
+    done = 0
+    for g in goals:
+        cont = world.objects[g.container]
+        if g.relation == "on" and not cont.spec.is_container:
+            ok = all(_on_base(world, g.target, g.container))
+        else:
+            m: dict[str, float] = {}
+            inside, above, low = _inside_container(world, g.target, g.container, m)
+            measures[f"{g.target}_offset_from_{g.container}_centre_m"] = m[
+                "offset_from_container_centre_m"]
+            ok = inside and above and low
+        key = f"{g.target}_{g.relation}_{g.container}"
+        checks[key] = ok
+        done += ok
+    measures.update(goals_met=float(done), goals_total=float(len(goals)))
+    targets = [g.target for g in goals]
+    checks["targets_released"] = all(_released(world, world.objects[t].body_id) for t in targets)
+    checks["targets_at_rest"] = all(world.object_speed(t) < REST_SPEED_MPS for t in targets)
+    fell = _fell(world)
+    checks["nothing_fell_off_table"] = not fell
+    checks["containers_upright"] = all(_upright(world, c) for c in {g.container for g in goals})
+    in_container = []
+    for d in scene.distractors:
+        for c in {g.container for g in goals}:
+            if world.objects[c].spec.is_container:
+                inside, _, low = _inside_container(world, d, c)
+                if inside and low:
+                    in_container.append(d)
+                    break
+    grasped_any = any(world.objects[t].grasped for t in targets)
+    return _result(world, checks, measures, grasped_any, in_container, fell)
+
+
+OPEN_MIN_M = 0.08
+"""open_drawer succeeds when the drawer ends pulled out at least this far, metres."""
+CLOSED_MAX_M = 0.01
+"""close_drawer succeeds when the drawer ends at most this far open, metres."""
+PRESS_TOLERANCE_M = 0.002
+"""press_button succeeds when the cap went down to its travel minus this, metres."""
+
+
+def _judge_fixture(world: SimWorld) -> JudgeResult:
+    """Drawer and button tasks, from the fixture's joint (now and its episode extremes).
+
+    ``target_grasped`` means both fingers touched the handle / the cap at some point.
+    """
+    scene = world.scene
+    task = scene.task
+    obj = world.objects[task.target]
+    fx = obj.spec.fixture()
+    q = world.joint_position(task.target)
+    checks: dict[str, bool] = {}
+    measures: dict[str, float] = {"joint_m": q, "joint_max_m": obj.joint_max_m,
+                                  "joint_min_m": obj.joint_min_m, "travel_m": fx.travel_m}
+    if task.family is TaskFamily.OPEN_DRAWER:
+        measures["open_min_m"] = OPEN_MIN_M
+        checks["drawer_open"] = q >= OPEN_MIN_M
+    elif task.family is TaskFamily.CLOSE_DRAWER:
+        measures["closed_max_m"] = CLOSED_MAX_M
+        checks["drawer_closed"] = q <= CLOSED_MAX_M
+    else:
+        need = fx.travel_m - PRESS_TOLERANCE_M
+        measures["press_needed_m"] = need
+        checks["button_pressed_fully"] = obj.joint_max_m >= need
+    grip = obj.links[fx.grip_link]
+    touching = any(p.getContactPoints(world.robot_id, obj.body_id, f, grip,
+                                      physicsClientId=world.client) for f in world.finger_idx)
+    checks["gripper_released_fixture"] = not touching
+    fell = _fell(world)
+    checks["nothing_fell_off_table"] = not fell
+    return _result(world, checks, measures, obj.grasped, [], fell)

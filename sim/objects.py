@@ -56,15 +56,21 @@ from scipy.spatial.transform import Rotation
 from unimanip.errors import SceneError
 from unimanip.sim.shapes import (
     CONTAINER_SHAPES,
+    FIXTURE_SHAPES,
     BodyGeometry,
+    FixtureGeometry,
     ShapeParams,
+    build_fixture,
     build_geometry,
 )
 
 log = logging.getLogger(__name__)
 
 DEFAULT_LIBRARY_PATH = Path(__file__).resolve().parent / "data" / "objects.yaml"
-"""The packaged object table."""
+"""The packaged object table (the paper's Tables I-IV)."""
+EXTENSION_LIBRARY_PATH = Path(__file__).resolve().parent / "data" / "objects_long_horizon.yaml"
+"""The long-horizon suite's objects (Table VI): same schema; the materials and templates
+of the packaged table apply."""
 
 _HULL_MARGIN_M = 0.001
 """pybullet's collision margin for convex hulls (getDynamicsInfo reports it)."""
@@ -75,8 +81,9 @@ _MAX_ARRAY_SHAPES = 16
 MAX_GRASP_WIDTH_M = 0.055
 """Widest object the 60 mm two-finger gripper may be asked to grasp (5 mm clearance)."""
 
-Role = Literal["manipulatable", "container", "both"]
-Shape = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket"]
+Role = Literal["manipulatable", "container", "both", "fixture"]
+Shape = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
+                "cabinet", "button"]
 
 # Which geometry knobs make sense for which shape class (anything else is a typo).
 _LOFT_KNOBS = {"squareness", "tip_ratio", "star_points", "star_depth"}
@@ -88,6 +95,8 @@ _GEOMETRY_KNOBS: dict[str, set[str]] = {
     "plate": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
     "bowl": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
     "basket": {"floor_thickness_m", "wall_thickness_m"},
+    "cabinet": {"wall_thickness_m", "travel_m"},
+    "button": {"travel_m"},
 }
 _NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 
@@ -117,7 +126,8 @@ class ObjectSpec:
     material: str
     """organic, plastic, ceramic, wicker, wood (or a material the YAML adds)."""
     role: Role
-    """``manipulatable`` (can be picked), ``container`` (things go in/on it) or ``both``."""
+    """``manipulatable`` (can be picked), ``container`` (things go in/on it), ``both``, or
+    ``fixture`` (an articulated body with a fixed base: cabinet, button)."""
     extents_m: tuple[float, float, float]
     """Full size along local x, y, z when resting, metres."""
     mass_kg: float
@@ -144,6 +154,8 @@ class ObjectSpec:
     containers both are the interior radius at the rim."""
     interior_round: bool = False
     """True when the interior footprint is a disc (plates, bowls)."""
+    accent_rgba: tuple[float, float, float, float] | None = None
+    """Fixtures: colour of the other parts (the cabinet's handle, the button's housing)."""
     footprint_radius_m: float = 0.0
     """Radius of a vertical cylinder about the origin that holds the whole body (collision
     and visual), metres -- valid at any yaw, for collision-free placement. Computed from
@@ -155,6 +167,17 @@ class ObjectSpec:
     @property
     def is_graspable(self) -> bool:
         return self.role in ("manipulatable", "both")
+
+    @property
+    def is_fixture(self) -> bool:
+        """True for articulated fixtures (fixed base, one prismatic joint)."""
+        return self.role == "fixture"
+
+    def fixture(self) -> FixtureGeometry:
+        """The links of a fixture (cabinet, button); ValueError for other objects."""
+        if not self.is_fixture:
+            raise ValueError(f"object {self.name!r} is not a fixture")
+        return _fixture_geometry(self)
 
     @property
     def is_container(self) -> bool:
@@ -229,10 +252,15 @@ class ObjectSpec:
         return _body_geometry(self)
 
 
+@functools.lru_cache(maxsize=64)
+def _fixture_geometry(spec: ObjectSpec) -> FixtureGeometry:
+    return build_fixture(spec.shape, spec.extents_m, spec.geometry)
+
+
 @functools.lru_cache(maxsize=256)
 def _body_geometry(spec: ObjectSpec) -> BodyGeometry:
     geom = build_geometry(spec.shape, spec.extents_m, spec.geometry)
-    if spec.shape in CONTAINER_SHAPES:
+    if spec.shape in CONTAINER_SHAPES or spec.shape in FIXTURE_SHAPES:
         # Built with the base at z = 0; containers keep it there.
         return geom
     if not spec.is_graspable:  # a pure container that is a box: origin at the base
@@ -264,6 +292,7 @@ class _Geometry(BaseModel):
     wall_thickness_m: float = Field(default=0.005, gt=0, le=0.03)
     floor_radius_m: float | None = Field(default=None, gt=0)
     segments: int = Field(default=24, ge=8, le=64)
+    travel_m: float = Field(default=0.0, ge=0, le=0.3)
 
 
 class _Entry(BaseModel):
@@ -285,6 +314,7 @@ class _Entry(BaseModel):
     linear_damping: float = Field(default=0.04, ge=0, le=1)
     angular_damping: float = Field(default=0.04, ge=0, le=1)
     grasp_width_m: float | None = Field(default=None, gt=0)
+    accent_rgba: tuple[float, float, float, float] | None = None
     aliases: tuple[str, ...] = ()
     geometry: _Geometry = Field(default_factory=_Geometry)
     notes: str = ""
@@ -318,7 +348,17 @@ class _Entry(BaseModel):
             raise ValueError(f"extents_m: a bent body's y ({y}) must be its thickness z "
                              f"({z}) plus geometry.bend_m ({bend})")
         graspable = self.role in ("manipulatable", "both")
-        if graspable:
+        if (self.role == "fixture") != (self.shape in FIXTURE_SHAPES):
+            raise ValueError(f"role: shapes {', '.join(FIXTURE_SHAPES)} and only they are "
+                             f"fixtures (got role {self.role!r}, shape {self.shape!r})")
+        if self.accent_rgba is not None and any(not 0 <= c <= 1 for c in self.accent_rgba):
+            raise ValueError("accent_rgba: components must be in [0, 1]")
+        if self.role == "fixture":
+            if self.grasp_width_m is not None:
+                raise ValueError("grasp_width_m: a fixture is not grasped whole")
+            if self.geometry.travel_m <= 0:
+                raise ValueError("geometry: a fixture needs travel_m > 0")
+        elif graspable:
             if self.shape in CONTAINER_SHAPES:
                 raise ValueError(f"role: a {self.shape} is a container, not graspable")
             narrow = z if bend > 0 else min(x, y)
@@ -397,7 +437,8 @@ def _spec_from_entry(name: str, entry: _Entry) -> ObjectSpec:
         spinning_friction=entry.spinning_friction, restitution=entry.restitution,
         linear_damping=entry.linear_damping, angular_damping=entry.angular_damping,
         grasp_width_m=entry.grasp_width_m, aliases=tuple(entry.aliases),
-        geometry=params, notes=entry.notes.strip())
+        geometry=params, notes=entry.notes.strip(),
+        accent_rgba=None if entry.accent_rgba is None else tuple(float(c) for c in entry.accent_rgba))
     geom = _body_geometry(spec)  # may raise ValueError
     derived: dict[str, Any] = {"footprint_radius_m": footprint_radius(geom)}
     if spec.is_container:
@@ -497,6 +538,36 @@ def _default_library() -> dict[str, ObjectSpec]:
     return _load(DEFAULT_LIBRARY_PATH)
 
 
+@functools.lru_cache(maxsize=1)
+def _extended_library() -> dict[str, ObjectSpec]:
+    base_data = _read_yaml(DEFAULT_LIBRARY_PATH)
+    ext = _read_yaml(EXTENSION_LIBRARY_PATH)
+    if not isinstance(ext, dict) or not isinstance(base_data, dict):
+        raise SceneError(f"object library {EXTENSION_LIBRARY_PATH}: expected a mapping")
+    merged = {"version": ext.get("version", 1),
+              "materials": {**base_data.get("materials", {}), **ext.get("materials", {})},
+              "templates": {**base_data.get("templates", {}), **ext.get("templates", {})},
+              "objects": ext.get("objects") or {}}
+    extra = parse_object_library(merged, str(EXTENSION_LIBRARY_PATH))
+    base = _default_library()
+    clash = sorted(set(extra) & set(base))
+    if clash:
+        raise SceneError(f"object library {EXTENSION_LIBRARY_PATH}: {', '.join(clash)} "
+                         f"already in {DEFAULT_LIBRARY_PATH.name}")
+    return {**base, **extra}
+
+
+def _read_yaml(path: Path) -> Any:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise SceneError(f"object library {path}: cannot read it ({e.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise SceneError(f"object library {path}: not valid YAML: {e}") from None
+
+
 def _load(path: Path) -> dict[str, ObjectSpec]:
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -509,22 +580,26 @@ def _load(path: Path) -> dict[str, ObjectSpec]:
     return parse_object_library(data, str(path))
 
 
-def load_object_library(path: Path | None = None) -> dict[str, ObjectSpec]:
+def load_object_library(path: Path | None = None, *,
+                        extensions: bool = False) -> dict[str, ObjectSpec]:
     """The object table as ``{name: ObjectSpec}``.
 
-    ``path=None`` reads the packaged ``sim/data/objects.yaml`` once and caches it.
+    ``path=None`` reads the packaged ``sim/data/objects.yaml`` once and caches it;
+    with ``extensions=True`` also the long-horizon suite's objects
+    (``sim/data/objects_long_horizon.yaml``: fixtures, bins, breads, ...), which is
+    the table scenes and :class:`~unimanip.sim.world.SimWorld` draw from.
     Raises :class:`~unimanip.errors.SceneError` naming the entry and field when the
     file is malformed (missing field, bad value, unknown shape or material, a graspable
     object too wide for the gripper, ...); every problem is listed, one per line.
     """
     if path is None or Path(path).resolve() == DEFAULT_LIBRARY_PATH:
-        return dict(_default_library())
+        return dict(_extended_library() if extensions else _default_library())
     return _load(Path(path))
 
 
 def get_object(name: str, library: dict[str, ObjectSpec] | None = None) -> ObjectSpec:
     """The spec called ``name``; SceneError listing the known names if there is none."""
-    lib = load_object_library() if library is None else library
+    lib = load_object_library(extensions=True) if library is None else library
     try:
         return lib[name]
     except KeyError:
@@ -579,7 +654,7 @@ def _obj_text(pieces: list[np.ndarray]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _pieces_file(text: str) -> Path:
+def _pieces_file(text: str, suffix: str = ".obj") -> Path:
     """Write (once) an OBJ text to a per-user cache folder, named by its content.
 
     Content-addressed names keep concurrent processes and pybullet's own file cache
@@ -588,7 +663,7 @@ def _pieces_file(text: str) -> Path:
     user = os.getuid() if hasattr(os, "getuid") else "user"
     folder = Path(tempfile.gettempdir()) / f"unimanip-shapes-{user}"
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{hashlib.sha1(text.encode()).hexdigest()[:20]}.obj"
+    path = folder / f"{hashlib.sha1(text.encode()).hexdigest()[:20]}{suffix}"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(text)
@@ -671,6 +746,8 @@ def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: fl
     """
     import pybullet as p
 
+    if spec.is_fixture:
+        return _spawn_fixture(client, spec, xy, yaw, z_base)
     geom = spec.body_geometry()
     col = _collision_shape(client, spec)
     mesh = geom.visual
@@ -693,3 +770,105 @@ def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: fl
         physicsClientId=client)
     log.debug("spawned %s as body %d at %s yaw %.3f", spec.name, body, origin, yaw)
     return body
+
+
+# --------------------------------------------------------------------------- fixtures
+
+FIXTURE_FRICTION_FORCE_N = 3.0
+"""Coulomb friction of a drawer's slide: a velocity motor at zero speed with this force, N."""
+BUTTON_SPRING_FORCE_N = 4.0
+"""Largest force of the button's return spring (a weak position motor towards 0), N."""
+BUTTON_SPRING_GAIN = 0.3
+
+
+def _urdf_geometry(part) -> str:
+    if part.kind == "box":
+        return '<box size="%.5f %.5f %.5f"/>' % tuple(2 * h for h in part.half_extents)
+    if part.kind == "cylinder":
+        return f'<cylinder radius="{part.radius:.5f}" length="{part.length:.5f}"/>'
+    raise ValueError(f"fixture parts are boxes or cylinders, got {part.kind}")
+
+
+def _urdf_link(name: str, parts, mass: float, rgba, accent) -> str:
+    elems = []
+    for fp in parts:
+        pt = fp.part
+        rpy = Rotation.from_quat(pt.quat_xyzw).as_euler("xyz")
+        origin = '<origin xyz="%.5f %.5f %.5f" rpy="%.5f %.5f %.5f"/>' % (*pt.position, *rpy)
+        colour = "accent" if fp.accent else "main"
+        g = _urdf_geometry(pt)
+        elems.append(f"<visual>{origin}<geometry>{g}</geometry><material name=\"{colour}\"/></visual>")
+        elems.append(f"<collision>{origin}<geometry>{g}</geometry></collision>")
+    inertia = max(mass * 1e-3, 1e-6)
+    return (f'<link name="{name}"><inertial><origin xyz="0 0 0"/><mass value="{mass:.4f}"/>'
+            f'<inertia ixx="{inertia:.3e}" iyy="{inertia:.3e}" izz="{inertia:.3e}" ixy="0" ixz="0" iyz="0"/>'
+            f'</inertial>{"".join(elems)}</link>')
+
+
+def fixture_urdf(spec: ObjectSpec) -> str:
+    """URDF text of a fixture (pybullet loads it with a fixed base)."""
+    fx = spec.fixture()
+    main = " ".join(f"{c:.4f}" for c in spec.rgba)
+    acc = " ".join(f"{c:.4f}" for c in (spec.accent_rgba or spec.rgba))
+    out = [f'<?xml version="1.0"?><robot name="{spec.name}">',
+           f'<material name="main"><color rgba="{main}"/></material>',
+           f'<material name="accent"><color rgba="{acc}"/></material>',
+           _urdf_link("base", fx.base_parts, 1.0, spec.rgba, spec.accent_rgba)]
+    for ln in fx.links:
+        out.append(_urdf_link(ln.name, ln.parts, ln.mass_kg, spec.rgba, spec.accent_rgba))
+        limit = ""
+        if ln.joint == "prismatic":
+            limit = ('<axis xyz="%.4f %.4f %.4f"/>' % ln.axis
+                     + f'<limit lower="{ln.limits[0]:.5f}" upper="{ln.limits[1]:.5f}" '
+                       'effort="200" velocity="1.0"/>')
+        out.append(f'<joint name="{ln.name}_joint" type="{ln.joint}"><parent link="{ln.parent}"/>'
+                   f'<child link="{ln.name}"/><origin xyz="%.5f %.5f %.5f"/>{limit}</joint>'
+                   % ln.origin)
+    out.append("</robot>")
+    return "\n".join(out) + "\n"
+
+
+def fixture_links(client: int, body: int) -> dict[str, int]:
+    """Link index of each named link of a spawned fixture (``base`` is -1)."""
+    import pybullet as p
+
+    links = {"base": -1}
+    for j in range(p.getNumJoints(body, physicsClientId=client)):
+        info = p.getJointInfo(body, j, physicsClientId=client)
+        links[info[12].decode()] = j
+    return links
+
+
+def _spawn_fixture(client: int, spec: ObjectSpec, xy, yaw: float, z_base: float) -> int:
+    import pybullet as p
+
+    path = _pieces_file(fixture_urdf(spec), suffix=".urdf")
+    body = p.loadURDF(str(path), basePosition=(float(xy[0]), float(xy[1]), float(z_base)),
+                      baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
+                      useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                      physicsClientId=client)
+    if body < 0:
+        raise SceneError(f"pybullet refused the fixture {spec.name!r}")
+    fx = spec.fixture()
+    links = fixture_links(client, body)
+    for link in links.values():
+        p.changeDynamics(body, link, lateralFriction=spec.lateral_friction,
+                         spinningFriction=spec.spinning_friction,
+                         rollingFriction=spec.rolling_friction, restitution=spec.restitution,
+                         physicsClientId=client)
+    set_fixture_drive(client, body, links[fx.joint_link], spec)
+    log.debug("spawned fixture %s as body %d at %s yaw %.3f", spec.name, body, xy, yaw)
+    return body
+
+
+def set_fixture_drive(client: int, body: int, joint: int, spec: ObjectSpec) -> None:
+    """The passive drive of the moving joint: slide friction (drawer) or a spring (button)."""
+    import pybullet as p
+
+    if spec.shape == "button":
+        p.setJointMotorControl2(body, joint, p.POSITION_CONTROL, targetPosition=0.0,
+                                force=BUTTON_SPRING_FORCE_N, positionGain=BUTTON_SPRING_GAIN,
+                                velocityGain=1.0, physicsClientId=client)
+    else:
+        p.setJointMotorControl2(body, joint, p.VELOCITY_CONTROL, targetVelocity=0.0,
+                                force=FIXTURE_FRICTION_FORCE_N, physicsClientId=client)

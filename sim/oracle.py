@@ -83,10 +83,20 @@ class PickPlaceOracle:
     def _solve(self) -> None:
         task = self.world.scene.task
         self._move_joints(self.spec.observe_q, "to the observation pose")
-        grasp_T, width = self._grasp_pose(task.target)
+        hang_m = self._pick(task.target)
+        place_xy, surface_z = self._place_spot(task)
+        place_T = self._place_pose(place_xy, SAFE_TCP_Z_M)
+        self._place(place_T, surface_z, hang_m)
+        self._move_joints(self.spec.observe_q, "back to the observation pose")
+        self.world.settle(0.5)
+
+    def _pick(self, target: str) -> float:
+        """Grasp ``target`` top-down and lift it to transit height; returns how far its
+        lowest point hangs below the tcp, metres."""
+        grasp_T, width = self._grasp_pose(target)
         self.body.set_gripper(min(self.spec.gripper_max_width_m, width + 0.03))
         pre = grasp_T.copy()
-        pre[2, 3] = max(SAFE_TCP_Z_M, self._top_z(task.target) + APPROACH_CLEARANCE_M)
+        pre[2, 3] = max(SAFE_TCP_Z_M, self._top_z(target) + APPROACH_CLEARANCE_M)
         self._move_joints(self._ik(pre, self.world.arm_q()), "above the target")
         # Now pointing down: keep the fingertips off the table for low objects.
         grasp_T[2, 3] = max(grasp_T[2, 3], self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M)
@@ -97,12 +107,16 @@ class PickPlaceOracle:
             raise OracleFailure("the gripper closed on nothing")
         # Where the object's lowest point sits below the tool centre point while held.
         tcp_z = self._tcp_T()[2, 3]
-        hang_m = tcp_z - self._aabb(task.target)[0][2]
+        hang_m = tcp_z - self._aabb(target)[0][2]
         lift = grasp_T.copy()
         lift[2, 3] = SAFE_TCP_Z_M
         self._move_line(lift, "lift", speed=0.5)
-        place_xy, surface_z = self._place_spot(task)
-        place_T = self._place_pose(place_xy, SAFE_TCP_Z_M)
+        return float(hang_m)
+
+    def _place(self, place_T: np.ndarray, surface_z: float, hang_m: float,
+               release_width_m: float | None = None) -> None:
+        """Carry the held object over ``place_T`` (transit height), lower it onto the
+        surface at ``surface_z``, let go and rise."""
         self._move_cartesian_high(place_T, "over the place spot")
         down = place_T.copy()
         # Whichever reaches lower below the tcp, the held object or the fingertips (a
@@ -110,16 +124,14 @@ class PickPlaceOracle:
         reach_below = max(hang_m, self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M)
         down[2, 3] = surface_z + reach_below + PLACE_DROP_M
         self._move_line(down, "lower to place", speed=0.4)
-        self._release()
+        self._release(release_width_m)
         up = down.copy()
         up[2, 3] = SAFE_TCP_Z_M
         self._move_line(up, "retreat", speed=0.5)
-        self._move_joints(self.spec.observe_q, "back to the observation pose")
-        self.world.settle(0.5)
 
-    def _release(self) -> None:
-        """Open the gripper fully and log the opening it reached."""
-        result = self.body.set_gripper(self.spec.gripper_max_width_m)
+    def _release(self, width_m: float | None = None) -> None:
+        """Open the gripper (fully unless told) and log the opening it reached."""
+        result = self.body.set_gripper(self.spec.gripper_max_width_m if width_m is None else width_m)
         self._log(f"open gripper: opening {result.opening_m * 1000:.1f} mm"
                   + (" (stalled)" if result.blocked else ""))
 
@@ -174,7 +186,7 @@ class PickPlaceOracle:
         candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
         return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
 
-    def _place_pose(self, xy, z: float) -> np.ndarray:
+    def _place_pose(self, xy, z: float, yaws=None) -> np.ndarray:
         """Top-down tcp pose over ``xy`` that the transit reaches without flipping the wrist.
 
         A two-finger release is symmetric under a half turn, so the yaw may be the
@@ -187,8 +199,9 @@ class PickPlaceOracle:
         q_now = self.world.arm_q()
         y_now = yaw_of(start)
         best, best_travel = None, math.inf
-        for k in (0, -1, 1):
-            T = top_down((xy[0], xy[1], z), y_now + k * math.pi)
+        candidates = [y_now + k * math.pi for k in (0, -1, 1)] if yaws is None else yaws
+        for yaw in candidates:
+            T = top_down((xy[0], xy[1], z), yaw)
             path = self._line_q_path(start, T, q_now, 12)
             if path is not None and (travel := float(np.abs(np.diff(path, axis=0)).sum())) < best_travel:
                 best, best_travel = T, travel
@@ -291,3 +304,113 @@ class PickPlaceOracle:
     def _log(self, line: str) -> None:
         self.report.steps.append(f"t={self.world.sim_time_s:6.2f}s {line}")
         log.debug(line)
+
+
+FINGER_PAD_THICKNESS_M = 0.02
+"""How far each finger pad reaches outside the gripper opening, metres (the A1 and the
+RM65 carry the same gripper)."""
+
+
+class MultiPlaceOracle(PickPlaceOracle):
+    """multi_place: pick and place each goal's target in turn (sorting, breakfast).
+
+    A lone object goes to the middle of its container, an elongated one along the
+    container's long axis. Several objects bound for one container get strips of its
+    interior side by side along its long axis (a round one: the radial direction from
+    the robot), each laid across its strip. Elongated objects go first, round ones
+    after them: the fingers of an elongated object's grasp open along the strip
+    direction, while a round object (whose grasp heading is free) is released with its
+    fingers turned away from its neighbours. Where the open pads would not fit inside
+    the container (a narrow slot), the object is released with the fingertips just
+    above the rim and drops in.
+    """
+
+    def _solve(self) -> None:
+        goals = list(self.world.scene.task.goals)
+        self._move_joints(self.spec.observe_q, "to the observation pose")
+        slots = self._slots(goals)
+        order = sorted(range(len(goals)), key=lambda i: (not self._elongated(goals[i].target), i))
+        for i in order:
+            g = goals[i]
+            self._log(f"goal: {g.target} {g.relation} {g.container}")
+            hang_m = self._pick(g.target)
+            xy, tcp_x = slots[g.target]
+            cont = self.world.objects[g.container]
+            inside_container = cont.spec.floor_top_m is not None and not cont.spec.is_graspable
+            surface_z = float(self.world.object_pose(g.container)[2, 3] + cont.spec.floor_top_m) \
+                if inside_container else self._top_z(g.container)
+            yaws = None if tcp_x is None else self._place_yaws(g.target, tcp_x)
+            place_T = self._place_pose(xy, SAFE_TCP_Z_M, yaws)
+            width = min(self.spec.gripper_max_width_m, self.world.gripper_opening() + 0.015)
+            if inside_container and not self._pads_fit(g.container, place_T, width):
+                # Release from just above the rim: surface_z is raised so that the
+                # fingertips stop over the rim and the object drops in.
+                rim = self._top_z(g.container) + 0.008
+                tip = self._fingertip_below_tcp() + FINGERTIP_TABLE_CLEARANCE_M
+                surface_z = max(surface_z, rim + tip - max(hang_m, tip) - PLACE_DROP_M)
+                self._log("the pads do not fit in the container: release above the rim")
+            self._place(place_T, surface_z, hang_m, release_width_m=width)
+        self._move_joints(self.spec.observe_q, "back to the observation pose")
+        self.world.settle(0.5)
+
+    def _elongated(self, instance_id: str) -> bool:
+        x, y, _ = self.world.objects[instance_id].spec.extents_m
+        return x > 1.3 * y
+
+    def _pads_fit(self, container: str, place_T: np.ndarray, opening_m: float) -> bool:
+        """Whether the open pads at ``place_T`` stay inside a box container's walls."""
+        spec = self.world.objects[container].spec
+        if spec.interior_round or spec.interior_half_extents_m is None:
+            return True
+        T = self.world.object_pose(container)
+        local = np.linalg.inv(T) @ np.append(place_T[:3, 3], 1.0)
+        closing = (np.linalg.inv(T)[:3, :3] @ place_T[:3, 1])[:2]   # tcp y in the box frame
+        hx, hy = spec.interior_half_extents_m
+        reach = opening_m / 2 + FINGER_PAD_THICKNESS_M + 0.004
+        for sgn in (-1.0, 1.0):
+            x, y = local[:2] + sgn * reach * closing
+            if abs(x) > hx or abs(y) > hy:
+                return False
+        return True
+
+    def _slots(self, goals) -> dict[str, tuple[np.ndarray, np.ndarray | None]]:
+        """Release point (xy) and the wanted tcp x direction (unit xy, None: any) of
+        every goal's target."""
+        out: dict[str, tuple[np.ndarray, np.ndarray | None]] = {}
+        by_container: dict[str, list[str]] = {}
+        for g in goals:
+            by_container.setdefault(g.container, []).append(g.target)
+        for cid, targets in by_container.items():
+            T = self.world.object_pose(cid)
+            centre = T[:2, 3].copy()
+            spec = self.world.objects[cid].spec
+            round_ = spec.interior_round or spec.interior_half_extents_m is None
+            if round_:
+                u = centre / max(np.linalg.norm(centre), 1e-9)
+                half = spec.geometry.floor_radius_m or 0.6 * (spec.interior_radius_m or 0.05)
+            else:
+                hx, hy = spec.interior_half_extents_m
+                u = T[:2, 0] if hx >= hy else T[:2, 1]
+                half = max(hx, hy)
+            if len(targets) == 1:
+                t = targets[0]
+                out[t] = (centre, None if round_ or not self._elongated(t) else u)
+                continue
+            # Elongated targets first along the strip, round ones last (see the docstring).
+            targets = sorted(targets, key=lambda t: not self._elongated(t))
+            n = len(targets)
+            usable = 2 * half - 0.02
+            across = np.array([-u[1], u[0]])
+            for k, t in enumerate(targets):
+                s = -usable / 2 + usable * (k + 0.5) / n
+                out[t] = (centre + s * u, across if self._elongated(t) else u)
+        return out
+
+    def _place_yaws(self, target: str, tcp_x: np.ndarray) -> list[float]:
+        """Tcp headings that put the held target's long axis (for a round target: the
+        tcp x axis) along ``tcp_x``."""
+        tcp_yaw = yaw_of(self._tcp_T())
+        rel = yaw_of(self.world.object_pose(target)) - tcp_yaw if self._elongated(target) else 0.0
+        base = math.atan2(tcp_x[1], tcp_x[0]) - rel
+        k0 = round((tcp_yaw - base) / math.pi)
+        return [base + (k0 + d) * math.pi for d in (0, -1, 1)]

@@ -24,7 +24,7 @@ import enum
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -41,18 +41,95 @@ class TaskFamily(str, enum.Enum):
     """The target ends resting on top of the container object (e.g. a cube on a cube)."""
     MOVE_TO = "move_to"
     """The target ends on the table next to the reference object."""
+    MULTI_PLACE = "multi_place"
+    """Several objects each end in or on their own container (``task.goals``): sorting
+    trash into bins, preparing breakfast, sorting breads."""
+    OPEN_DRAWER = "open_drawer"
+    """The target cabinet's drawer ends pulled out at least ``OPEN_MIN_M``."""
+    CLOSE_DRAWER = "close_drawer"
+    """The target cabinet's drawer (which starts open) ends within ``CLOSED_MAX_M`` of shut."""
+    PRESS_BUTTON = "press_button"
+    """The target button's cap was pushed down to its full travel (within a tolerance)."""
+
+
+PLACE_FAMILIES = (TaskFamily.PUT_IN, TaskFamily.PUT_ON, TaskFamily.MOVE_TO)
+"""The single-target families: ``task.target`` and ``task.container`` are required."""
+FIXTURE_FAMILIES = {TaskFamily.OPEN_DRAWER: "cabinet", TaskFamily.CLOSE_DRAWER: "cabinet",
+                    TaskFamily.PRESS_BUTTON: "button"}
+"""The articulated families and the fixture shape their target must be."""
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class Goal(_Strict):
+    """One placement of a multi_place task: ``target`` ends ``relation`` ``container``."""
+
+    target: str
+    relation: Literal["in", "on"] = "in"
+    """``in``: inside a container (plate, bowl, bin); ``on``: resting on top of it."""
+    container: str
+
+
 class TaskSpec(_Strict):
     family: TaskFamily
-    target: str
-    """Instance id of the object to move."""
-    container: str
-    """Instance id of the container (put_in / put_on) or reference object (move_to)."""
+    target: Optional[str] = None
+    """Instance id of the object to move (the fixture to operate for the articulated
+    families); for multi_place the first goal's target unless given."""
+    container: Optional[str] = None
+    """Instance id of the container (put_in / put_on) or reference object (move_to); for
+    multi_place the first goal's container; none for the articulated families."""
+    goals: tuple[Goal, ...] = ()
+    """multi_place only: every placement the command asks for, in the command's order."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _first_goal(cls, data):
+        if isinstance(data, dict) and data.get("goals") and data.get("family") == "multi_place":
+            first = data["goals"][0]
+            if isinstance(first, dict):
+                data = {**data}
+                data.setdefault("target", first.get("target"))
+                data.setdefault("container", first.get("container"))
+        return data
+
+    @model_validator(mode="after")
+    def _fields_for_family(self):
+        f = self.family
+        if f in PLACE_FAMILIES:
+            if self.target is None or self.container is None:
+                raise ValueError(f"a {f.value} task needs both target and container")
+            if self.goals:
+                raise ValueError(f"goals: only multi_place tasks list goals, not {f.value}")
+        elif f is TaskFamily.MULTI_PLACE:
+            if not self.goals:
+                raise ValueError("goals: a multi_place task lists at least one goal")
+            targets = [g.target for g in self.goals]
+            if len(set(targets)) != len(targets):
+                raise ValueError("goals: each object can have only one goal")
+        else:
+            if self.target is None:
+                raise ValueError(f"a {f.value} task needs a target (the fixture)")
+            if self.container is not None or self.goals:
+                raise ValueError(f"a {f.value} task has a target only (no container, goals)")
+        return self
+
+    @property
+    def all_goals(self) -> tuple[Goal, ...]:
+        """The placements to make: ``goals``, or the one put_in / put_on goal."""
+        if self.goals:
+            return self.goals
+        if self.family in (TaskFamily.PUT_IN, TaskFamily.PUT_ON):
+            rel = "in" if self.family is TaskFamily.PUT_IN else "on"
+            return (Goal(target=self.target, relation=rel, container=self.container),)
+        return ()
+
+    @property
+    def objects(self) -> list[str]:
+        """Instance ids the task names (targets, containers, the fixture), no repeats."""
+        ids = [self.target, self.container] + [i for g in self.goals for i in (g.target, g.container)]
+        return list(dict.fromkeys(i for i in ids if i is not None))
 
 
 class Region(_Strict):
@@ -79,6 +156,9 @@ class ObjectPlacement(_Strict):
     """Fixed heading about +z, radians; uniform random if absent."""
     region: Optional[Region] = None
     """Where a random position may fall; the scene's ``placement.region`` if absent."""
+    joint_m: Optional[float] = None
+    """Fixtures only: initial position of the moving part (drawer opening, button
+    depression), metres; 0 (closed / released) if absent."""
 
     @property
     def instance_id(self) -> str:
@@ -126,16 +206,24 @@ class Scene(_Strict):
             raise ValueError(f"object ids appear twice: {', '.join(dupes)} (give each an 'id')")
         for role in ("target", "container"):
             ref = getattr(self.task, role)
-            if ref not in ids:
+            if ref is not None and ref not in ids:
                 raise ValueError(f"task.{role} {ref!r} is not among the scene's objects ({', '.join(ids)})")
         if self.task.target == self.task.container:
             raise ValueError("task.target and task.container must be different objects")
+        for i, g in enumerate(self.task.goals):
+            for role in ("target", "container"):
+                ref = getattr(g, role)
+                if ref not in ids:
+                    raise ValueError(f"task.goals.{i}.{role} {ref!r} is not among the scene's "
+                                     f"objects ({', '.join(ids)})")
+            if g.target == g.container:
+                raise ValueError(f"task.goals.{i}: target and container must be different objects")
         return self
 
     @property
     def distractors(self) -> list[str]:
         """Instance ids of every object that is neither target nor container."""
-        keep = {self.task.target, self.task.container}
+        keep = set(self.task.objects)
         return [o.instance_id for o in self.objects if o.instance_id not in keep]
 
     def placement_of(self, instance_id: str) -> ObjectPlacement:
@@ -167,13 +255,31 @@ def parse_scene(data: object, source: str = "<scene>") -> Scene:
 def _check_objects_known(scene: Scene, source: str) -> None:
     from unimanip.sim.objects import load_object_library
 
-    library = load_object_library()
+    library = load_object_library(extensions=True)
     for i, o in enumerate(scene.objects):
         if o.object not in library:
             raise SceneError(
                 f"{source}: objects.{i}.object: unknown object {o.object!r}; "
                 f"known objects: {', '.join(sorted(library))}"
             )
+        spec = library[o.object]
+        if o.joint_m is not None:
+            if not spec.is_fixture:
+                raise SceneError(f"{source}: objects.{i}.joint_m: {o.object!r} is not a fixture")
+            if not 0.0 <= o.joint_m <= spec.geometry.travel_m:
+                raise SceneError(f"{source}: objects.{i}.joint_m: {o.joint_m} is outside "
+                                 f"[0, {spec.geometry.travel_m}]")
+    family = scene.task.family
+    if family in FIXTURE_FAMILIES:
+        spec = library[scene.placement_of(scene.task.target).object]
+        if spec.shape != FIXTURE_FAMILIES[family]:
+            raise SceneError(f"{source}: task.target: a {family.value} task operates a "
+                             f"{FIXTURE_FAMILIES[family]}, not {spec.name!r}")
+    else:
+        for iid in scene.task.objects:
+            if library[scene.placement_of(iid).object].is_fixture:
+                raise SceneError(f"{source}: task: {iid!r} is a fixture; it cannot be "
+                                 f"moved or filled by a {family.value} task")
 
 
 def load_scene_file(path: Path) -> Scene:
@@ -193,6 +299,15 @@ def load_scene_file(path: Path) -> Scene:
 
 def _scenes_dir() -> Path:
     return Path(str(resources.files("unimanip.sim.scenes")))
+
+
+PICK_AND_PLACE_SUITES = ("vla", "clutter")
+"""The suites of the paper's 24 pick-and-place scenes (Tables I-IV)."""
+
+
+def pick_and_place_scenes() -> dict[str, "Scene"]:
+    """The 24 pick-and-place scenes (suites ``vla`` and ``clutter``), by name."""
+    return {n: s for n, s in named_scenes().items() if s.suite in PICK_AND_PLACE_SUITES}
 
 
 @lru_cache(maxsize=1)

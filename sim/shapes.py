@@ -63,6 +63,9 @@ class ShapeParams:
       ``floor_thickness_m``, ``wall_thickness_m`` -- metres.
       ``floor_radius_m`` -- plate/bowl: radius of the flat interior floor, metres.
       ``segments`` -- plate/bowl: number of wall slabs around the rim.
+    Fixtures (cabinet, button):
+      ``travel_m`` -- stroke of the moving part (drawer opening, button depression), m.
+      ``wall_thickness_m`` -- cabinet: carcass walls, metres.
     """
 
     squareness: float = 2.0
@@ -74,6 +77,7 @@ class ShapeParams:
     wall_thickness_m: float = 0.005
     floor_radius_m: float | None = None
     segments: int = 24
+    travel_m: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -536,8 +540,10 @@ def _basket(extents, params: ShapeParams) -> BodyGeometry:
                         interior_half_xy_m=(lx / 2 - t, ly / 2 - t), interior_round=False)
 
 
-ShapeClass = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket"]
-SHAPES: tuple[str, ...] = ("sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket")
+ShapeClass = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
+                     "cabinet", "button"]
+SHAPES: tuple[str, ...] = ("sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
+                           "cabinet", "button")
 CONTAINER_SHAPES: tuple[str, ...] = ("plate", "bowl", "basket")
 
 
@@ -559,4 +565,186 @@ def build_geometry(shape: str, extents, params: ShapeParams = ShapeParams()) -> 
         return _round_container(extents, params, default_floor_ratio=0.62)
     if shape == "basket":
         return _basket(extents, params)
+    if shape in ("cabinet", "button"):
+        return _fixture_union(build_fixture(shape, extents, params))
     raise ValueError(f"unknown shape class {shape!r} (known: {', '.join(SHAPES)})")
+
+
+# --------------------------------------------------------------------------- fixtures
+#
+# Articulated fixtures (a cabinet with a drawer, a spring-loaded push button) are
+# multi-link bodies with a fixed base and one prismatic joint. They are described here
+# as links of box / cylinder primitives (pure data); ``sim.objects`` writes them out as
+# URDF text and pybullet loads that with a fixed base.
+#
+# Frames: the fixture's origin is the bottom centre of the face the robot works at --
+# the cabinet's front (the drawer pulls out along local -x, towards a robot that stands
+# on the -x side) and the button housing's base centre. Everything of the cabinet
+# lies at local x >= 0 except the handle and the opened drawer.
+
+FIXTURE_SHAPES: tuple[str, ...] = ("cabinet", "button")
+
+CABINET_HANDLE_STANDOFF_M = 0.05
+"""Gap between the drawer front and the back face of the handle bar, metres: room for
+the back finger pad (20 mm) of a gripper opened to 45 mm straddling the 20 mm bar."""
+CABINET_HANDLE_BAR_M = (0.02, 0.10, 0.015)
+"""Handle bar size (x thickness, y length, z height), metres."""
+BUTTON_CAP_RADIUS_M = 0.02
+BUTTON_HOUSING_HEIGHT_M = 0.03
+
+
+@dataclass(frozen=True, eq=False)
+class FixturePart:
+    """One primitive of a fixture link, in the link frame; ``accent`` picks the colour."""
+
+    part: CollisionPart
+    accent: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class FixtureLink:
+    """A link of a fixture hung on a joint; ``origin`` is the joint in the parent frame."""
+
+    name: str
+    parent: str
+    """``"base"`` or the name of an earlier link."""
+    joint: Literal["fixed", "prismatic"]
+    origin: tuple[float, float, float]
+    parts: tuple[FixturePart, ...]
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    limits: tuple[float, float] = (0.0, 0.0)
+    mass_kg: float = 0.1
+
+
+@dataclass(frozen=True, eq=False)
+class FixtureGeometry:
+    """A fixed-base articulated body: base primitives plus links, in the body frame."""
+
+    base_parts: tuple[FixturePart, ...]
+    links: tuple[FixtureLink, ...]
+    joint_link: str
+    """The link on the one moving (prismatic) joint: ``drawer`` or ``cap``."""
+    travel_m: float
+    """Stroke of the moving joint, metres (0 = closed / released)."""
+    grip_link: str
+    """The link the gripper works on: ``handle`` (cabinet) or ``cap`` (button)."""
+
+    def link(self, name: str) -> FixtureLink:
+        for ln in self.links:
+            if ln.name == name:
+                return ln
+        raise KeyError(name)
+
+    def link_offset(self, name: str, q: float = 0.0) -> np.ndarray:
+        """Origin of link ``name`` in the body frame with the moving joint at ``q``."""
+        off = np.zeros(3)
+        while name != "base":
+            ln = self.link(name)
+            off += np.asarray(ln.origin, dtype=float)
+            if ln.joint == "prismatic":
+                off += q * np.asarray(ln.axis, dtype=float)
+            name = ln.parent
+        return off
+
+    def posed_parts(self, q: float = 0.0) -> list[FixturePart]:
+        """Every part in the body frame with the moving joint at ``q``."""
+        out = list(self.base_parts)
+        for ln in self.links:
+            off = self.link_offset(ln.name, q)
+            out += [replace(fp, part=fp.part.translated(off)) for fp in ln.parts]
+        return out
+
+
+def _fbox(centre, half, accent: bool = False) -> FixturePart:
+    return FixturePart(CollisionPart("box", position=tuple(float(c) for c in centre),
+                                     half_extents=tuple(float(h) for h in half)), accent)
+
+
+def _cabinet(extents, params: ShapeParams) -> FixtureGeometry:
+    """A low cabinet with one drawer across its front and a bar handle standing off it."""
+    D, W, H = (float(e) for e in extents)
+    t = float(params.wall_thickness_m)
+    travel = float(params.travel_m)
+    ft = 0.012                      # drawer front panel thickness
+    gap = 0.002                     # drawer to carcass clearance
+    depth = D - t - ft - 0.005      # drawer tray depth behind the front panel
+    if travel <= 0 or travel > depth - 0.02:
+        raise ValueError(f"travel_m {travel:.3f} must be in (0, {depth - 0.02:.3f}] for a "
+                         f"cabinet {D:.3f} m deep")
+    if not 0 < 2 * t < min(W, H) - 0.04:
+        raise ValueError("wall_thickness_m does not fit the extents")
+    base = (
+        _fbox((D / 2, 0, t / 2), (D / 2, W / 2, t / 2)),                          # bottom
+        _fbox((D / 2, 0, H - t / 2), (D / 2, W / 2, t / 2)),                      # top
+        _fbox((D / 2, W / 2 - t / 2, H / 2), (D / 2, t / 2, H / 2 - t)),          # +y side
+        _fbox((D / 2, -W / 2 + t / 2, H / 2), (D / 2, t / 2, H / 2 - t)),         # -y side
+        _fbox((D - t / 2, 0, H / 2), (t / 2, W / 2 - t, H / 2 - t)),              # back
+    )
+    z0, z1 = t + gap, H - t - gap   # drawer front spans the opening
+    yi = W / 2 - t - gap
+    tray_h = 0.6 * (z1 - z0)
+    wt = 0.006
+    drawer = (
+        _fbox((ft / 2, 0, (z0 + z1) / 2), (ft / 2, yi, (z1 - z0) / 2)),              # front
+        _fbox((ft + depth / 2, 0, z0 + wt / 2), (depth / 2, yi, wt / 2)),            # floor
+        _fbox((ft + depth / 2, yi - wt / 2, z0 + tray_h / 2), (depth / 2, wt / 2, tray_h / 2)),
+        _fbox((ft + depth / 2, -yi + wt / 2, z0 + tray_h / 2), (depth / 2, wt / 2, tray_h / 2)),
+        _fbox((ft + depth - wt / 2, 0, z0 + tray_h / 2), (wt / 2, yi - wt, tray_h / 2)),  # back
+    )
+    bx, by, bz = CABINET_HANDLE_BAR_M
+    s = CABINET_HANDLE_STANDOFF_M
+    zh = (z0 + z1) / 2
+    post = 0.006
+    handle = (
+        _fbox((-s - bx / 2, 0, 0), (bx / 2, by / 2, bz / 2), accent=True),             # bar
+        _fbox((-s / 2, by / 2 - post, 0), (s / 2, post, post), accent=True),           # posts
+        _fbox((-s / 2, -by / 2 + post, 0), (s / 2, post, post), accent=True),
+    )
+    links = (
+        FixtureLink("drawer", "base", "prismatic", (0.0, 0.0, 0.0), drawer,
+                    axis=(-1.0, 0.0, 0.0), limits=(0.0, travel), mass_kg=0.4),
+        FixtureLink("handle", "drawer", "fixed", (0.0, 0.0, zh), handle, mass_kg=0.05),
+    )
+    return FixtureGeometry(base, links, joint_link="drawer", travel_m=travel, grip_link="handle")
+
+
+def _button(extents, params: ShapeParams) -> FixtureGeometry:
+    """A square housing with a round cap on a spring-loaded vertical prismatic joint."""
+    X, Y, Hz = (float(e) for e in extents)
+    travel = float(params.travel_m)
+    hh = BUTTON_HOUSING_HEIGHT_M
+    r = BUTTON_CAP_RADIUS_M
+    stick_out = Hz - hh
+    if not 0 < travel < stick_out:
+        raise ValueError(f"travel_m {travel:.3f} must be in (0, {stick_out:.3f}), how far "
+                         "the cap stands out of the housing")
+    if 2 * r + 0.01 > min(X, Y):
+        raise ValueError("the housing must be at least 1 cm wider than the 40 mm cap")
+    cap_len = stick_out + 0.008     # reaches 8 mm into the housing
+    base = (_fbox((0, 0, hh / 2), (X / 2, Y / 2, hh / 2), accent=True),)
+    cap = FixturePart(CollisionPart("cylinder", position=(0.0, 0.0, stick_out - cap_len / 2),
+                                    radius=r, length=cap_len))
+    links = (FixtureLink("cap", "base", "prismatic", (0.0, 0.0, hh), (cap,),
+                         axis=(0.0, 0.0, -1.0), limits=(0.0, travel), mass_kg=0.02),)
+    return FixtureGeometry(base, links, joint_link="cap", travel_m=travel, grip_link="cap")
+
+
+def build_fixture(shape: str, extents, params: ShapeParams = ShapeParams()) -> FixtureGeometry:
+    """The links of an articulated fixture (``cabinet`` or ``button``)."""
+    if shape == "cabinet":
+        return _cabinet(extents, params)
+    if shape == "button":
+        return _button(extents, params)
+    raise ValueError(f"{shape!r} is not a fixture (known: {', '.join(FIXTURE_SHAPES)})")
+
+
+def _fixture_union(fx: FixtureGeometry) -> BodyGeometry:
+    """One rigid geometry covering the fixture closed and fully open (for footprints)."""
+    parts = fx.posed_parts(0.0)
+    if fx.joint_link == "drawer":  # the open drawer sweeps towards the robot
+        parts += [fp for fp in fx.posed_parts(fx.travel_m)[len(fx.base_parts):]]
+    meshes = []
+    for fp in parts:
+        lo, hi = fp.part.aabb()
+        meshes.append(box_mesh((hi - lo) / 2, (lo + hi) / 2))
+    return BodyGeometry(tuple(fp.part for fp in parts), TriangleMesh.merge(meshes))

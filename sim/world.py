@@ -23,7 +23,7 @@ from unimanip.geometry import invert, pose, quat_xyzw
 from unimanip.robots import RobotSpec, get_robot
 from unimanip.sim.config import SimConfig
 from unimanip.sim.faults import FaultInjector
-from unimanip.sim.objects import ObjectSpec, load_object_library, spawn_object
+from unimanip.sim.objects import ObjectSpec, fixture_links, load_object_library, spawn_object
 from unimanip.sim.placement import place_objects
 from unimanip.sim.scene import Scene
 
@@ -46,7 +46,22 @@ class SimObject:
     max_lift_m: float = 0.0
     """Highest rise above the settled pose during the episode, metres."""
     grasped: bool = False
-    """Whether both fingers ever held it off the table."""
+    """Whether both fingers ever held it off the table (fixtures: ever touched the part
+    the gripper works on, the drawer handle or the button cap, with both fingers)."""
+    links: dict[str, int] = field(default_factory=dict)
+    """Fixtures: link index by name (``base`` -1, ``drawer``, ``handle``, ``cap``)."""
+    joint_min_m: float = 0.0
+    """Fixtures: smallest position of the moving joint during the episode, metres."""
+    joint_max_m: float = 0.0
+    """Fixtures: largest position of the moving joint during the episode (the deepest
+    press of a button, the widest opening of a drawer), metres."""
+
+    @property
+    def joint(self) -> Optional[int]:
+        """Fixtures: the moving joint's index (its child link's), else None."""
+        if not self.spec.is_fixture:
+            return None
+        return self.links[self.spec.fixture().joint_link]
 
 
 class SimWorld:
@@ -95,16 +110,23 @@ class SimWorld:
         )
         self.table_id = self._make_table()
         self._load_robot()
-        library = load_object_library()
+        library = load_object_library(extensions=True)
         self.objects: dict[str, SimObject] = {}
         for placed in place_objects(self.scene, library, self.spec, self.rng):
             body = spawn_object(c, placed.spec, (placed.x_m, placed.y_m), placed.yaw_rad)
-            self.objects[placed.instance_id] = SimObject(placed.instance_id, placed.spec, body, np.eye(4))
+            obj = SimObject(placed.instance_id, placed.spec, body, np.eye(4))
+            self.objects[placed.instance_id] = obj
+            if placed.spec.is_fixture:
+                obj.links = fixture_links(c, body)
+                q0 = self.scene.placement_of(placed.instance_id).joint_m or 0.0
+                p.resetJointState(body, obj.joint, q0, physicsClientId=c)
         self.settle(self.config.settle_s)
         for obj in self.objects.values():
             obj.initial_T = self.body_pose(obj.body_id)
             obj.max_lift_m = 0.0
             obj.grasped = False
+            if obj.spec.is_fixture:
+                obj.joint_min_m = obj.joint_max_m = self.joint_position(obj.instance_id)
 
     def _make_table(self) -> int:
         c = self.client
@@ -169,6 +191,21 @@ class SimWorld:
         """
         obj = self.objects[instance_id]
         return obj.spec.world_aabb(self.body_pose(obj.body_id))
+
+    def joint_position(self, instance_id: str) -> float:
+        """A fixture's moving joint: drawer opening or button depression, metres."""
+        obj = self.objects[instance_id]
+        return float(p.getJointState(obj.body_id, obj.joint, physicsClientId=self.client)[0])
+
+    def fixture_link_pose(self, instance_id: str, link: str) -> np.ndarray:
+        """(4, 4) world pose of a fixture's link frame (``base``, ``drawer``, ``handle``, ``cap``)."""
+        obj = self.objects[instance_id]
+        index = obj.links[link]
+        if index == -1:
+            return self.body_pose(obj.body_id)
+        st = p.getLinkState(obj.body_id, index, computeForwardKinematics=True,
+                            physicsClientId=self.client)
+        return pose(st[4], st[5])
 
     def object_speed(self, instance_id: str) -> float:
         lin, _ = p.getBaseVelocity(self.objects[instance_id].body_id, physicsClientId=self.client)
@@ -279,6 +316,8 @@ class SimWorld:
         if max(abs(s[1]) for s in speeds) > FINGER_STOPPED_MPS:
             return
         for obj in self.objects.values():
+            if obj.spec.is_fixture:  # never weld the gripper to a fixed-base body
+                continue
             if obj.body_id not in self.weld_blocked and self.fingers_touching(obj.body_id):
                 self._make_weld(obj.body_id)
                 return
@@ -347,10 +386,22 @@ class SimWorld:
         self.step(int(round(seconds / self.config.timestep_s)))
 
     def _monitor(self) -> None:
+        # Fixture joints every step: a button press can be brief.
+        for obj in self.objects.values():
+            if obj.spec.is_fixture:
+                q = self.joint_position(obj.instance_id)
+                obj.joint_min_m = min(obj.joint_min_m, q)
+                obj.joint_max_m = max(obj.joint_max_m, q)
         # Every 8th step (30 Hz) is plenty to catch a lift or a grasp.
         if int(round(self.sim_time_s / self.config.timestep_s)) % 8:
             return
         for obj in self.objects.values():
+            if obj.spec.is_fixture:
+                part = obj.links[obj.spec.fixture().grip_link]
+                if all(p.getContactPoints(self.robot_id, obj.body_id, f, part, physicsClientId=self.client)
+                       for f in self.finger_idx):
+                    obj.grasped = True
+                continue
             z = self.body_pose(obj.body_id)[2, 3]
             lift = z - obj.initial_T[2, 3] if obj.initial_T is not None else 0.0
             obj.max_lift_m = max(obj.max_lift_m, float(lift))

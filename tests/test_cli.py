@@ -19,9 +19,10 @@ def test_scenes_list_json():
     res = run("scenes", "list", "--json")
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)
-    assert len(rows) == 24
     assert {"name", "suite", "command"} <= set(rows[0])
-    assert {r["suite"] for r in rows} == {"vla", "clutter"}
+    by_suite = {s: sum(r["suite"] == s for r in rows) for s in {r["suite"] for r in rows}}
+    assert by_suite["vla"] == 16 and by_suite["clutter"] == 8  # the paper's 24
+    assert by_suite["long-horizon"] >= 8
 
 
 def test_scenes_list_table():

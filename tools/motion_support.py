@@ -129,23 +129,27 @@ def execute(body: Embodiment, motion: PlannedMotion) -> TrajectoryResult:
 
 
 def yaws_by_margin(service: MotionService, position_m, yaws: Sequence[float], q_seed,
-                   speed_scale: float = 0.5) -> list[float]:
+                   speed_scale: float = 0.5, min_margin_rad: float = 0.25) -> list[float]:
     """Of top-down headings ``yaws`` at ``position_m``, the reachable ones, best first.
 
     A two-finger gripper closes the same way at yaw and yaw + pi (and a round or square
-    object also a quarter turn on), but the arm does not: one heading may put the last
-    joint near its limit, so that the transit to the next goal drives it past the limit
-    and the IK flips the wrist mid-path. Ranked by the goal configuration's smallest
-    distance to any joint limit (radians), largest first.
+    object also a quarter turn on), but the arm does not: one heading puts the last joint
+    near its limit, so that the next transit drives it past the limit and the IK flips the
+    wrist mid-path; another needs the wrist to turn half round on the way. Headings whose
+    goal configuration keeps every joint ``min_margin_rad`` inside its limits come first,
+    by least joint travel from ``q_seed`` (the oracle's rule); the rest follow by margin.
     """
     from unimanip.geometry import top_down
 
     ik = service.planner(False, speed_scale).ik
     lo, hi = np.asarray(service.kin.lower), np.asarray(service.kin.upper)
-    scored = []
+    q0 = np.asarray(q_seed, dtype=float)
+    roomy, tight = [], []
     for yaw in yaws:
-        sol = ik.solve(top_down(position_m, yaw), q_seed)
-        if sol.success:
-            margin = float(np.min(np.minimum(sol.q - lo, hi - sol.q)))
-            scored.append((margin, yaw))
-    return [y for _, y in sorted(scored, key=lambda s: -s[0])]
+        sol = ik.solve(top_down(position_m, yaw), q0)
+        if not sol.success:
+            continue
+        margin = float(np.min(np.minimum(sol.q - lo, hi - sol.q)))
+        travel = float(np.max(np.abs(sol.q - q0)))
+        (roomy if margin >= min_margin_rad else tight).append((travel, -margin, yaw))
+    return [y for *_, y in sorted(roomy)] + [y for *_, y in sorted(tight, key=lambda t: t[1])]

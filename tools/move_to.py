@@ -257,7 +257,7 @@ class MoveTo(Tool):
             yaws = [args.yaw_rad] if args.yaw_rad is not None else \
                 (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
                  or cands[:3])
-            goals += [top_down((xy[0], xy[1], z), y) for y in yaws[:3]]
+            goals += [top_down((xy[0], xy[1], z), y) for y in yaws[:4]]
         goal, res = _first_that_plans(ctx, goals, f"carry to {node.id}", views, exclude,
                                       ctx.carry_speed_scale)
         xy = goal[:2, 3]

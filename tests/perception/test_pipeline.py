@@ -8,10 +8,10 @@ import pytest
 
 from unimanip.sim.config import SimConfig
 from unimanip.sim.perception_run import perceive_scene
-from unimanip.sim.scene import named_scenes
+from unimanip.sim.scene import pick_and_place_scenes
 
 SIZE = SimConfig(wrist_width=320, wrist_height=240)
-SCENES = named_scenes()
+SCENES = pick_and_place_scenes()
 
 
 def _phrase(scene, instance_id):

@@ -1,0 +1,542 @@
+"""The evaluation runner: the paper's suites as seeded episode jobs, run in parallel
+processes, recorded one JSON line per finished episode so that an interrupted
+evaluation resumes where it stopped.
+
+A suite is data: every named scene whose ``suite`` field is ``vla``, ``clutter`` or
+``long-horizon`` (:func:`suite_scenes`). :func:`build_jobs` turns an
+:class:`EvalSpec` into one :class:`dict` per episode (picklable: names, numbers and
+text only -- the worker loads the scene itself); :func:`run_evaluation` runs the jobs
+that ``results.jsonl`` does not already hold, in a ``ProcessPoolExecutor`` of
+``workers`` processes (in this process when ``workers == 1``), appending each record as
+it finishes, and calls ``on_progress`` after each one.
+
+Seeds: trial ``i`` of every task uses seed ``spec.seed + i``, the same for every variant
+and agent (paired comparisons). The standard perturbations (:func:`perturbations`):
+the D435 depth-noise model (on), and a seeded *fault mix* (:data:`STANDARD_FAULT_MIX`)
+drawn per (task, seed), so V1/V2/V3 meet the same faults. The oracle runs without the
+fault mix: it has no recovery, and it bounds what the physics allows. Calibration error
+and friction spread are applied when ``SimConfig`` has knobs for them
+(:data:`PERTURBATION_KNOBS`); until then the summary says they were not applied.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import time
+import zlib
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+from unimanip.errors import UniManipError
+
+log = logging.getLogger(__name__)
+
+SUITES: tuple[str, ...] = ("vla", "clutter", "long-horizon")
+"""The paper's table-making suites, in the order ``--suite all`` runs them."""
+AGENTS: tuple[str, ...] = ("unimanip", "oracle", "open-loop")
+VARIANTS: tuple[str, ...] = ("V1", "V2", "V3")
+DEFAULT_VARIANTS: dict[str, tuple[str, ...]] = {"vla": ("V3",), "clutter": ("V3",),
+                                                "long-horizon": ("V1", "V2", "V3")}
+"""Variants run when none are given: the full system, and Table VI's three for
+long-horizon."""
+OPEN_LOOP_VARIANT = "V2"
+"""``open-loop`` is the agent without verification and recovery: V2's flags (RIK + CFP,
+no FDR)."""
+
+STANDARD_FAULT_MIX: tuple[tuple[str, float], ...] = (
+    ("", 0.5),
+    ("grasp_slip", 0.15),
+    ("target_displaced", 0.15),
+    ("depth_noise_burst", 0.1),
+    ("perception_miss", 0.1),
+)
+"""The per-episode fault draw of ``--faults standard``: (fault text, probability); half
+of the episodes run clean, the rest meet one fault the agent must detect and repair."""
+
+PERTURBATION_KNOBS: dict[str, tuple[str, Any]] = {
+    "calibration_error": ("calibration_error_m", 0.005),
+    "friction_spread": ("friction_spread", 0.2),
+}
+"""Perturbation -> (SimConfig field, value) applied when SimConfig has that field:
+a small camera calibration error (metres) and a relative spread of friction."""
+RESULTS_FILE = "results.jsonl"
+ERRORS_FILE = "errors.jsonl"
+RECORD_VERSION = 1
+
+
+class EvalError(UniManipError):
+    """An evaluation that cannot run as asked (unknown suite, no tasks, bad option)."""
+
+
+class MissingSuiteError(EvalError):
+    """The suite has no scenes (yet)."""
+
+
+# -- the job list ---------------------------------------------------------------------------
+
+
+def suite_scenes(suite: str):
+    """The named scenes of ``suite`` (those whose ``.suite`` is it), in file order."""
+    from unimanip.sim.scene import named_scenes
+
+    return [s for s in named_scenes().values() if s.suite == suite]
+
+
+@dataclass
+class EvalSpec:
+    """What to evaluate: suites x tasks x trials x variants x agents, and how."""
+
+    suites: Sequence[str] = ("vla",)
+    trials: int = 10
+    variants: Optional[Sequence[str]] = None
+    """None: :data:`DEFAULT_VARIANTS` per suite."""
+    agents: Sequence[str] = ("unimanip",)
+    brain: str = "rule"
+    brain_kwargs: dict[str, Any] = field(default_factory=dict)
+    perception: str = "classic"
+    seed: int = 0
+    size: tuple[int, int] = (320, 240)
+    faults: str = "standard"
+    """``standard`` (the seeded mix), ``none``, or a fault text for every episode."""
+    tasks: Optional[Sequence[str]] = None
+    """Only these scenes (names or name prefixes such as ``vla01``)."""
+    robot: Optional[str] = None
+    use_memory: bool = False
+    memory_dir: Optional[str] = None
+    episode_dirs: bool = False
+    """Write each episode's folder (trace.json, pictures) under ``episodes/``."""
+    record_video: bool = False
+
+    def validate(self) -> None:
+        if self.trials < 1:
+            raise EvalError(f"--trials must be at least 1, got {self.trials}")
+        for s in self.suites:
+            if s not in SUITES:
+                raise EvalError(f"unknown suite {s!r}; choose {', '.join(SUITES)} or all")
+        for a in self.agents:
+            if a not in AGENTS:
+                raise EvalError(f"unknown agent {a!r}; choose {', '.join(AGENTS)}")
+        for v in self.variants or ():
+            if v not in VARIANTS:
+                raise EvalError(f"unknown variant {v!r}; choose V1 (RIK), V2 (RIK + CFP) or "
+                                "V3 (RIK + CFP + FDR)")
+        if self.faults not in ("standard", "none"):
+            from unimanip.sim.faults import parse_faults
+
+            parse_faults(self.faults)  # raises ConfigError with the known kinds
+
+
+def episode_faults(spec_faults: str, task: str, seed: int) -> str:
+    """The fault text of one episode: the seeded draw from the standard mix (the same for
+    every variant and agent), none, or the given text."""
+    if spec_faults == "none":
+        return ""
+    if spec_faults != "standard":
+        return spec_faults
+    u = (zlib.crc32(f"faults:{task}:{seed}".encode()) % 100000) / 100000.0
+    acc = 0.0
+    for text, p in STANDARD_FAULT_MIX:
+        acc += p
+        if u < acc:
+            return text
+    return STANDARD_FAULT_MIX[-1][0]
+
+
+def config_fingerprint(spec: EvalSpec) -> str:
+    """A short hash of everything that changes an episode's outcome besides its key
+    fields (brain, perception, image size, fault mode, memory, robot)."""
+    data = {"brain": spec.brain, "brain_kwargs": spec.brain_kwargs, "perception": spec.perception,
+            "size": list(spec.size), "faults": spec.faults, "memory": spec.use_memory,
+            "robot": spec.robot, "v": RECORD_VERSION}
+    return hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
+
+
+def _select(scenes, tasks: Optional[Sequence[str]]):
+    if not tasks:
+        return scenes
+    return [s for s in scenes if any(s.name == t or s.name.startswith(t) for t in tasks)]
+
+
+def build_jobs(spec: EvalSpec) -> tuple[list[dict[str, Any]], list[str]]:
+    """(one job per episode, suites without any scene). Raises MissingSuiteError when no
+    asked-for suite has scenes, EvalError when ``tasks`` matches none."""
+    spec.validate()
+    fp = config_fingerprint(spec)
+    jobs: list[dict[str, Any]] = []
+    missing: list[str] = []
+    matched_any = False
+    for suite in spec.suites:
+        scenes = suite_scenes(suite)
+        if not scenes:
+            missing.append(suite)
+            continue
+        scenes = _select(scenes, spec.tasks)
+        matched_any = matched_any or bool(scenes)
+        variants = tuple(spec.variants or DEFAULT_VARIANTS.get(suite, ("V3",)))
+        for agent in spec.agents:
+            run_variants: tuple[Optional[str], ...]
+            if agent == "oracle":
+                run_variants = (None,)
+            elif agent == "open-loop":
+                run_variants = (OPEN_LOOP_VARIANT,)
+            else:
+                run_variants = variants
+            for variant in run_variants:
+                for sc in scenes:
+                    for trial in range(spec.trials):
+                        seed = spec.seed + trial
+                        faults = "" if agent == "oracle" else episode_faults(spec.faults, sc.name, seed)
+                        key = f"{suite}/{sc.name}/{agent}/{variant or '-'}/s{seed}/{fp}"
+                        jobs.append({
+                            "key": key, "suite": suite, "task": sc.name, "title": sc.title,
+                            "task_format": sc.task_format, "has_distractors": bool(sc.distractors),
+                            "trial": trial, "seed": seed, "agent": agent, "variant": variant,
+                            "brain": spec.brain, "brain_kwargs": dict(spec.brain_kwargs),
+                            "perception": spec.perception, "faults": faults,
+                            "size": list(spec.size), "robot": spec.robot,
+                            "use_memory": spec.use_memory, "memory_dir": spec.memory_dir,
+                            "episode_dirs": spec.episode_dirs, "record_video": spec.record_video,
+                            "config": fp,
+                        })
+    if len(missing) == len(spec.suites):
+        raise MissingSuiteError(_missing_text(missing))
+    if not matched_any:
+        raise EvalError(f"no task of suite(s) {', '.join(s for s in spec.suites if s not in missing)} "
+                        f"matches {', '.join(spec.tasks or ())}; `unimanip scenes list` shows the names")
+    return jobs, missing
+
+
+def _missing_text(missing: Sequence[str]) -> str:
+    return (f"no scenes in suite(s) {', '.join(missing)} yet (a suite is the named scenes whose "
+            "'suite' field names it; `unimanip scenes list` shows what exists)")
+
+
+# -- perturbations --------------------------------------------------------------------------
+
+
+def sim_config_for(job: dict[str, Any]):
+    """The SimConfig of one job: its image size, depth noise, faults and the perturbation
+    knobs SimConfig has."""
+    from unimanip.sim.config import SimConfig
+
+    w, h = job["size"]
+    update: dict[str, Any] = {"wrist_width": int(w), "wrist_height": int(h), "depth_noise": True}
+    fields = SimConfig.model_fields
+    for name, value in PERTURBATION_KNOBS.values():
+        if name in fields:
+            update[name] = value
+    if job.get("faults"):
+        update["faults"] = job["faults"]
+    return SimConfig(**update)
+
+
+def perturbations(faults: str = "standard") -> dict[str, Any]:
+    """Which of the suite's standard perturbations this build applies, for the summary."""
+    from unimanip.sim.config import SimConfig
+
+    fields = SimConfig.model_fields
+    out: dict[str, Any] = {"depth_noise": "D435 model (SimConfig.depth_noise=True)"}
+    for what, (name, value) in PERTURBATION_KNOBS.items():
+        out[what] = (f"{name}={value}" if name in fields
+                     else f"not applied (SimConfig has no '{name}' knob yet)")
+    if faults == "standard":
+        out["faults"] = "standard mix: " + ", ".join(
+            f"{t or 'none'} {p:.0%}" for t, p in STANDARD_FAULT_MIX) + " (oracle: none)"
+    else:
+        out["faults"] = faults
+    return out
+
+
+# -- one episode (runs in a worker process) ---------------------------------------------------
+
+
+def _init_worker() -> None:
+    # Each worker is one of several on a shared CPU: no nested thread pools.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def _compact_trace(trace: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for e in trace:
+        node = e.get("node")
+        if node == "act":
+            r = e.get("result") or {}
+            out.append({"node": "act", "op": e.get("op"),
+                        "result": {"ok": bool(r.get("ok")), "failure": r.get("failure", ""),
+                                   "moved": bool(r.get("moved")), "message": r.get("message", "")}})
+        elif node == "verify":
+            v = e.get("verdict") or {}
+            out.append({"node": "verify", "op": e.get("op"),
+                        "verdict": {"success": bool(v.get("success")), "checks": v.get("checks", {}),
+                                    "reason": v.get("reason", "")}})
+        elif node in ("plan", "perceive", "reflect"):
+            keep = {k: e.get(k) for k in ("op", "ok", "diagnosis", "action", "refusal", "missing",
+                                          "error", "objects") if k in e}
+            out.append({"node": node, **keep})
+    return out
+
+
+def _judge_dict(j) -> dict[str, Any]:
+    d = j.to_dict()
+    return {k: d.get(k) for k in ("success", "family", "checks", "reason", "target_grasped",
+                                  "distractors_grasped", "distractors_in_container")}
+
+
+_ORACLE_FAILURES = (("closed on nothing", "missed_grasp"), ("IK", "unreachable"),
+                    ("reachable spot", "unreachable"), ("ended with contact", "collision"),
+                    ("ended with", "blocked"))
+
+
+def _oracle_trace(failure: str) -> list[dict[str, Any]]:
+    if not failure:
+        return []
+    kind = next((k for text, k in _ORACLE_FAILURES if text in failure), "")
+    grasp = any(w in failure for w in ("grasp", "above the target", "closed on nothing"))
+    op = ("oracle grasp: " if grasp else "oracle: ") + failure
+    return [{"node": "act", "op": op,
+             "result": {"ok": False, "failure": kind, "moved": True, "message": failure}}]
+
+
+def run_job(job: dict[str, Any]) -> dict[str, Any]:
+    """Run one episode job; its record (see :mod:`unimanip.sim.metrics` for the keys
+    the metrics read)."""
+    from unimanip.sim import metrics
+    from unimanip.sim.scene import load_scene
+
+    scene = load_scene(job["task"])
+    cfg = sim_config_for(job)
+    folder = None
+    if job.get("episode_dirs"):
+        folder = Path(job["out_dir"]) / "episodes" / job["key"].rsplit("/", 1)[0].replace("/", "__")
+    rec: dict[str, Any] = {k: job[k] for k in ("key", "suite", "task", "title", "task_format",
+                                                "has_distractors", "trial", "seed", "agent",
+                                                "variant", "brain", "perception", "faults",
+                                                "config")}
+    rec["size"] = "x".join(str(v) for v in job["size"])
+    if job["agent"] == "oracle":
+        from unimanip.sim.episode import run_oracle_episode
+
+        video = (folder / "episode.gif") if (folder is not None and job.get("record_video")) else None
+        res = run_oracle_episode(scene, seed=job["seed"], robot=job.get("robot"), config=cfg,
+                                 video_path=video)
+        rec.update(success=bool(res.success), judge=_judge_dict(res.judge),
+                   status="succeeded" if not res.failure else "failed",
+                   message=res.failure or "oracle finished", trace=_oracle_trace(res.failure),
+                   reflections=[], wall_time_s=round(res.wall_time_s, 3),
+                   sim_time_s=round(res.sim_time_s, 3), timings_ms={}, fault_log=[],
+                   plan=list(res.steps))
+        rec["perception"] = "ground truth"
+        rec["brain"] = "scripted"
+    else:
+        from unimanip.agent.config import AgentConfig
+        from unimanip.sim.agent_episode import run_agent_episode
+
+        if job["agent"] == "open-loop":
+            acfg = AgentConfig(rik=True, cfp=True, fdr=False, seed=job["seed"],
+                               memory=job.get("use_memory", False))
+        else:
+            acfg = AgentConfig.for_variant(job["variant"], seed=job["seed"],
+                                           memory=job.get("use_memory", False))
+        mem_dir = Path(job["memory_dir"]) if job.get("memory_dir") else None
+        ep = run_agent_episode(scene, seed=job["seed"], robot=job.get("robot"),
+                               brain=job["brain"], brain_kwargs=job.get("brain_kwargs") or {},
+                               perception=job["perception"], variant=job["variant"] or "V3",
+                               sim_config=cfg, agent_config=acfg, out_dir=folder,
+                               record_video=bool(job.get("record_video")), memory_dir=mem_dir,
+                               use_memory=bool(job.get("use_memory")))
+        rec.update(success=bool(ep.success), judge=_judge_dict(ep.judge), status=ep.status,
+                   message=ep.message, trace=_compact_trace(ep.trace),
+                   reflections=[{k: r.get(k) for k in ("diagnosis", "action", "repair", "outcome",
+                                                       "op")} for r in ep.reflections],
+                   wall_time_s=round(ep.wall_time_s, 3), sim_time_s=round(ep.sim_time_s, 3),
+                   timings_ms={k: round(v, 1) for k, v in ep.timings_ms.items()},
+                   fault_log=ep.fault_log, plan=[_op_text(o) for o in ep.plan])
+        rec["perception"] = ep.perception + (" (ground truth)" if ep.ground_truth_perception else "")
+    rec["partial_success"] = metrics.partial_success(rec)
+    rec["distractor_grasped"] = metrics.distractor_grasped(rec)
+    rec["failure_category"] = metrics.assign_failure_category(rec)
+    rec["first_failure_category"] = metrics.first_failure_category(rec)
+    rec["episode_dir"] = str(folder) if folder is not None else None
+    rec["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+    return rec
+
+
+def _op_text(raw: dict) -> str:
+    args = ", ".join(f"{k}={v!r}" for k, v in (raw.get("args") or {}).items())
+    return f"{raw.get('tool')}({args})"
+
+
+def _run_job_safe(job: dict[str, Any]) -> tuple[bool, dict[str, Any]]:
+    """(True, record) or (False, error record): one broken episode does not stop the rest.
+
+    An exception inside the episode (the agent or the simulator raised) is the episode's
+    outcome: a failed record with ``status="crashed"``, category ``other`` and the error
+    text; it counts in the metrics like any failure (``--retry-crashed`` reruns those).
+    Only a job that cannot even start (a bad job) is an error record.
+    """
+    try:
+        return True, run_job(job)
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # any error inside an episode is its outcome (logged)
+        text = f"{type(exc).__name__}: {exc}"
+        log.warning("episode %s crashed: %s", job["key"], text)
+        log.debug("episode %s crashed", job["key"], exc_info=True)
+        try:
+            return True, crashed_record(job, text)
+        except (KeyError, TypeError):  # pragma: no cover - the job itself is malformed
+            return False, {"key": job.get("key"), "error": text,
+                           "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
+
+
+def crashed_record(job: dict[str, Any], error: str) -> dict[str, Any]:
+    """The record of an episode that raised: a failure with category ``other``."""
+    from unimanip.sim import metrics
+
+    rec: dict[str, Any] = {k: job[k] for k in ("key", "suite", "task", "title", "task_format",
+                                                "has_distractors", "trial", "seed", "agent",
+                                                "variant", "brain", "perception", "faults",
+                                                "config")}
+    rec.update(size="x".join(str(v) for v in job["size"]), success=False, judge={},
+               status="crashed", message=error, error=error, trace=[], reflections=[],
+               wall_time_s=None, sim_time_s=None, timings_ms={}, fault_log=[], plan=[],
+               partial_success=False, distractor_grasped=False,
+               failure_category=metrics.OTHER, first_failure_category=metrics.OTHER,
+               episode_dir=None, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+    return rec
+
+
+# -- the runner -------------------------------------------------------------------------------
+
+
+def load_results(path: Path, retry_crashed: bool = False) -> dict[str, dict[str, Any]]:
+    """Finished records by key from a ``results.jsonl`` (a torn last line is ignored; the
+    last record of a key wins; crashed episodes are left out with ``retry_crashed``)."""
+    done: dict[str, dict[str, Any]] = {}
+    path = Path(path)
+    if not path.exists():
+        return done
+    for line in path.read_text().splitlines():
+        line = line.strip()
+        if not line:
+            continue
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            log.warning("%s: skipping a line that is not JSON (an interrupted write)", path)
+            continue
+        if not (isinstance(rec, dict) and "key" in rec and "task" in rec):
+            continue
+        if retry_crashed and rec.get("status") == "crashed":
+            done.pop(rec["key"], None)
+            continue
+        done[rec["key"]] = rec
+    return done
+
+
+@dataclass
+class EvalRun:
+    records: list[dict[str, Any]]
+    """One per job that has a result, in job order (reused and new)."""
+    reused: int
+    ran: int
+    errors: list[dict[str, Any]]
+    """Jobs that could not start (not counted in the metrics; rerun next time)."""
+    wall_time_s: float
+    missing_suites: list[str] = field(default_factory=list)
+
+
+ProgressFn = Callable[[dict[str, Any]], None]
+
+
+def run_evaluation(jobs: Sequence[dict[str, Any]], out_dir: Path, workers: int = 1,
+                   on_progress: Optional[ProgressFn] = None, fresh: bool = False,
+                   retry_crashed: bool = False) -> EvalRun:
+    """Run the jobs ``out_dir/results.jsonl`` lacks (all of them with ``fresh``; crashed
+    ones again with ``retry_crashed``).
+
+    ``on_progress`` gets ``{"event": "start", "total", "to_run", "reused"}`` once, then
+    ``{"event": "episode", "done", "to_run", "record" | "error"}`` after each episode.
+    KeyboardInterrupt cancels what has not started; every finished episode is on disk.
+    """
+    start = time.perf_counter()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    results_path = out_dir / RESULTS_FILE
+    if fresh and results_path.exists():
+        results_path.replace(out_dir / (RESULTS_FILE + ".old"))
+    done = load_results(results_path, retry_crashed=retry_crashed)
+    _end_with_newline(results_path)
+    todo = [dict(j, out_dir=str(out_dir)) for j in jobs if j["key"] not in done]
+    reused = len(jobs) - len(todo)
+    notify = on_progress or (lambda e: None)
+    notify({"event": "start", "total": len(jobs), "to_run": len(todo), "reused": reused})
+    errors: list[dict[str, Any]] = []
+    n_done = 0
+
+    def finish(ok: bool, rec: dict[str, Any]) -> None:
+        nonlocal n_done
+        n_done += 1
+        target = results_path if ok else out_dir / ERRORS_FILE
+        with open(target, "a") as fh:
+            fh.write(json.dumps(rec, default=_json_default) + "\n")
+        if ok:
+            done[rec["key"]] = rec
+        else:
+            errors.append(rec)
+        notify({"event": "episode", "done": n_done, "to_run": len(todo),
+                ("record" if ok else "error"): rec})
+
+    if todo and (workers <= 1 or len(todo) == 1):
+        _init_worker()
+        for job in todo:
+            finish(*_run_job_safe(job))
+    elif todo:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
+                                   initializer=_init_worker)
+        try:
+            pending = {pool.submit(_run_job_safe, job) for job in todo}
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    finish(*fut.result())
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
+    records = [done[j["key"]] for j in jobs if j["key"] in done]
+    return EvalRun(records=records, reused=reused, ran=n_done, errors=errors,
+                   wall_time_s=time.perf_counter() - start)
+
+
+def _end_with_newline(path: Path) -> None:
+    """Close a torn last line (an interrupted write) so the next record starts its own."""
+    if path.exists() and path.stat().st_size:
+        with open(path, "rb+") as fh:
+            fh.seek(-1, os.SEEK_END)
+            if fh.read(1) != b"\n":
+                fh.write(b"\n")
+
+
+def _json_default(o):
+    try:
+        import numpy as np
+
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, np.generic):
+            return o.item()
+    except ImportError:  # pragma: no cover
+        pass
+    return str(o)
