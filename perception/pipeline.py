@@ -82,6 +82,8 @@ class PerceptionResult:
     ground_truth: bool = False
     """True when the oracle backend (simulator segmentation) made the proposals."""
     timings_ms: dict[str, float] = field(default_factory=dict)
+    frame_errors: list[str] = field(default_factory=list)
+    """Frames the backend could not use, with why (they added nothing)."""
 
 
 class Perception:
@@ -118,7 +120,15 @@ class Perception:
              frame: int = 0) -> None:
         cfg = self.config
         t = time.perf_counter()
-        proposals = self.detector.detect(obs, queries)
+        try:
+            proposals = self.detector.detect(obs, queries)
+        except ValueError as exc:
+            # A frame the backend cannot use (all depth invalid, a noise burst): it adds
+            # nothing to the graph, and the caller sees why; the next frame may be fine.
+            log.warning("frame %d skipped by %s: %s", frame, self.detector.name, exc)
+            result.frame_errors.append(f"frame {frame}: {exc}")
+            _add(result.timings_ms, "detect", t)
+            return
         _add(result.timings_ms, "detect", t)
         t = time.perf_counter()
         for prop in proposals:

@@ -80,6 +80,7 @@ def _look(body: Embodiment, perception: Perception, q_now, q, queries, out: Scan
         item.attributes["frame"] = i
     out.result.detections += one.detections
     out.result.rejected += one.rejected
+    out.result.frame_errors += one.frame_errors
     for k, v in one.timings_ms.items():
         out.result.timings_ms[k] = out.result.timings_ms.get(k, 0.0) + v
     return obs.joint_positions

@@ -71,3 +71,23 @@ def test_two_equally_good_matches_are_an_ambiguity():
     g = ground("the plate", run.result.sosg)  # four plates: blue, azure, green (+ bowl)
     assert not g.found and g.kind == "ambiguous"
     assert "plate" in g.text()
+
+
+def test_a_frame_the_backend_cannot_use_adds_nothing_and_says_why():
+    import numpy as np
+
+    from unimanip.embodiment import CameraIntrinsics, Observation
+    from unimanip.memory.sosg import SOSG
+    from unimanip.perception.pipeline import Perception
+
+    intr = CameraIntrinsics(64, 48, 60.0, 60.0, 31.5, 23.5)
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])  # looking straight down
+    T[2, 3] = 0.45
+    blank = Observation(rgb=np.zeros((48, 64, 3), np.uint8), depth=np.zeros((48, 64), np.float32),
+                        intrinsics=intr, base_T_camera=T, joint_positions=np.zeros(6),
+                        gripper_opening_m=0.06, base_T_tcp=np.eye(4))
+    graph = SOSG()
+    res = Perception("classic").perceive(blank, sosg=graph)
+    assert len(graph) == 0 and not res.detections
+    assert res.frame_errors and "frame 0" in res.frame_errors[0]
