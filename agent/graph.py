@@ -360,7 +360,8 @@ class Agent:
         t = time.perf_counter()
         req = PlanRequest(command=command, sosg=self.sosg, tools=self._specs(),
                           experience=self._recall_task(command), image=self._image(),
-                          feedback=feedback)
+                          feedback=feedback,
+                          gripper_max_width_m=self.body.spec.gripper_max_width_m)
         error = ""
         try:
             for _ in range(self.config.max_brain_retries + 1):

@@ -58,7 +58,7 @@ MATERIALS = ("organic", "plastic", "ceramic", "wood", "wicker", "metal", "glass"
 ANY_COLOUR = "any"
 """Colour-list entry meaning the category comes in every colour."""
 
-How = Literal["exact", "synonym", "plural", "head", "embedding", "none"]
+How = Literal["exact", "synonym", "plural", "head", "embedding", "seen", "none"]
 """How a noun was resolved: the category's name, a listed synonym, a plural form, the
 head (last word or words) of a compound noun, by meaning (the sentence embedder, helped
 by WordNet when it is installed: :attr:`NounMatch.evidence` says which), or not at all."""

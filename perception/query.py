@@ -35,7 +35,7 @@ from typing import Literal, Optional, Sequence, Union
 import numpy as np
 
 from unimanip.errors import UniManipError
-from unimanip.perception.lexicon import Lexicon, default_lexicon
+from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
 
 Relation = Literal[
     "left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under",
@@ -420,6 +420,27 @@ def _plural(noun: str) -> str:
     return noun + "s"
 
 
+def _singular(word: str) -> str:
+    w = word.strip().lower().replace("_", " ")
+    for suffix, repl in (("ies", "y"), ("ches", "ch"), ("shes", "sh"), ("oes", "o"), ("s", "")):
+        if w.endswith(suffix) and len(w) > len(suffix) + 2 and not w.endswith("ss"):
+            return w[: -len(suffix)] + repl
+    return w
+
+
+def _seen_category(noun: str, cands: Sequence["Seen"]) -> Optional[str]:
+    """The category of the seen objects that ``noun`` names directly: the same words
+    (singular or plural), else the one category whose last word it is ("holder" for a
+    "pen holder"); None if none or several."""
+    n = " ".join(_singular(w) for w in noun.split())
+    cats = {c.category for c in cands}
+    exact = [c for c in cats if " ".join(_singular(w) for w in c.split()) == n]
+    if len(exact) == 1:
+        return exact[0]
+    tail = [c for c in cats if _singular(c.split()[-1]) == n.split()[-1]] if n else []
+    return tail[0] if len(tail) == 1 else None
+
+
 def _seen_list(cands: Sequence[Seen]) -> str:
     return ", ".join(c.id for c in cands) if cands else "nothing"
 
@@ -514,6 +535,12 @@ class _Resolver:
         notes: list[str] = []
         if q.noun:
             m = self.lex.resolve_noun(q.noun, use_embedder=self.use_embedder)
+            seen_cat = _seen_category(q.noun, others)
+            if seen_cat is not None and (not m.matched or
+                                         all(c.category != m.category for c in others)):
+                # A class the graph already holds (a learned detector's "pen holder", a
+                # "button" from a scene) is its own vocabulary, lexicon or not.
+                m = NounMatch(q.noun, seen_cat, 1.0, "seen")
             if not m.matched:
                 return NotFound(cands, f"{q.noun!r} is not a kind of object I know; "
                                        f"seen: {_seen_list(cands)}")

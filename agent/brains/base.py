@@ -59,6 +59,8 @@ class PlanRequest:
     """(H, W, 3) uint8 wrist image of the latest perception, if any."""
     feedback: str = ""
     """Why the previous answer was refused (validation error), or why we replan."""
+    gripper_max_width_m: float = 0.06
+    """The robot's largest finger opening: wider objects cannot be grasped."""
 
 
 @dataclass

@@ -56,18 +56,39 @@ class RuleBrain:
         ops: list[Op] = []
         missing: list[str] = []
         problems: list[str] = []
+        held: Optional[str] = None
+        work = []
         for c in clauses:
-            x = _ground(c.target, sosg, missing, problems)
-            y = _ground(c.reference, sosg, missing, problems) if c.kind == "place" else None
-            if x is None or (c.kind == "place" and y is None):
+            many = _plural_targets(c.target, sosg) if c.kind in ("place", "insert") else None
+            work += [(c, n) for n in many] if many else [(c, None)]
+        for c, x in work:
+            if x is None:
+                x = _ground(c.target, sosg, missing, problems)
+            y = _ground(c.reference, sosg, missing, problems) if c.reference else None
+            if x is None or (c.reference and y is None):
                 continue
             if y is not None and x.id == y.id:
                 problems.append(f"'{c.target}' and '{c.reference}' are the same object ({x.id})")
                 continue
-            ops.append(grasp_op(x, why=f"pick up {c.target}"))
-            if y is not None:
+            if c.kind in ("press", "open", "close"):
+                ops += _operate_ops(c, x)
+                held = None
+                continue
+            if held != x.id:
+                if x.kinematic.aperture_m > request.gripper_max_width_m:
+                    problems.append(
+                        f"'{c.target}' ({x.id}) is {x.kinematic.aperture_m * 100:.0f} cm across; "
+                        f"the gripper opens to {request.gripper_max_width_m * 100:.0f} cm")
+                    continue
+                ops.append(grasp_op(x, why=f"pick up {c.target}"))
+            held = x.id
+            if c.kind == "place":
                 rel = _relation(c.relation, y)
                 ops.append(release_op(x, y, rel, why=f"put {c.target} {rel} {c.reference}"))
+                held = None
+            elif c.kind in ("insert", "pour"):
+                ops += _insert_ops(x, y) if c.kind == "insert" else _pour_ops(x, y)
+                held = None if c.kind == "insert" else x.id
         if missing or problems:
             return Plan(refusal="; ".join(problems + [f"nothing matches '{m}'" for m in missing
                                                       if not any(m in p for p in problems)]),
@@ -161,6 +182,44 @@ def release_op(obj: Node, ref: Node, relation: str, why: str = "") -> Op:
                       Expect(kind=ExpectKind.RELEASED)], why=why)
 
 
+def _insert_ops(obj: Node, ref: Node) -> list[Op]:
+    """Insert: above the opening, straight down 8 cm, let go (the slot guides it in)."""
+    return [Op(tool="move_to", args={"node": ref.id}, why=f"above {ref.id}"),
+            Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -0.08], "gripper": "open"},
+               expect=[Expect(kind=ExpectKind.IN, subject=obj.id, reference=ref.id)],
+               why=f"lower {obj.id} into {ref.id} and let go")]
+
+
+def _pour_ops(obj: Node, ref: Node) -> list[Op]:
+    """Pour: above the receiver, tilt the held vessel about the gripper's x axis, tilt back."""
+    return [Op(tool="move_to", args={"node": ref.id}, why=f"above {ref.id}"),
+            Op(tool="operate", args={"frame": "ee", "r": [2.0, 0.0, 0.0]}, why="tilt to pour"),
+            Op(tool="operate", args={"frame": "ee", "r": [-2.0, 0.0, 0.0]}, why="tilt back")]
+
+
+def _operate_ops(c, node: Node) -> list[Op]:
+    """Press a button; open or close a drawer by its handle (the node's grasp pose)."""
+    if c.kind == "press":
+        top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
+        # move_to without grasp stops with the tcp 0.2 m up (or 0.1 m over the top); the
+        # fingertips (2.5 cm past the tcp) then go 8 mm below the cap's top.
+        above = max(0.20, top + 0.10)
+        dz = round(above - (top - 0.008 + 0.025), 3)
+        return [Op(tool="move_to", args={"node": node.id}, why=f"above {node.id}"),
+                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -dz], "gripper": "close"},
+                   why="press down"),
+                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, dz]}, why="let it spring back")]
+    pull = -0.15 if c.kind == "open" else 0.15
+    state = "open" if c.kind == "open" else "closed"
+    handle = next((p.name for p in node.parts if "handle" in p.name.lower()), None)
+    expect = [Expect(kind=ExpectKind.PART_STATE, subject=node.id, part=handle, state=state)] \
+        if handle else [Expect(kind=ExpectKind.POSE_REACHED)]
+    return [Op(tool="move_to", args={"node": node.id, "grasp": True},
+               why=f"grasp the handle of {node.id}"),
+            Op(tool="operate", args={"frame": "base", "t": [pull, 0.0, 0.0], "gripper": "open"},
+               expect=expect, why=f"{c.kind} {node.id}")]
+
+
 def _extra(args: dict) -> dict:
     return {k: v for k, v in args.items() if k not in ("node", "grasp", "release")}
 
@@ -173,8 +232,30 @@ def _relation(word: str, ref: Node) -> str:
     return word
 
 
+def _plural_targets(phrase: str, sosg: SOSG) -> Optional[list[Node]]:
+    """Every object a plural phrase names ("the apples", "all the red cubes"), or None
+    for a singular phrase (which must then name exactly one)."""
+    words = phrase.split()
+    plural = bool(words) and (words[0] == "all" or
+                              (words[-1].endswith("s") and not words[-1].endswith("ss")))
+    if not plural:
+        return None
+    singular = " ".join(w for w in words if w not in ("all", "of")).strip()
+    singular = re.sub(r"(ies)$", "y", singular)
+    singular = re.sub(r"(?<!s)s$", "", singular)
+    g = ground(singular, sosg)
+    if g.kind == "ambiguous":
+        return sorted(g.candidates, key=lambda n: -float(n.position_m[1]))
+    return [g.node] if g.found else None
+
+
 def _ground(phrase: str, sosg: SOSG, missing: list[str], problems: list[str]) -> Optional[Node]:
     g = ground(phrase, sosg)
+    if not g.found and " of " in phrase:
+        # "the slot of the pink box", "the top of the cabinet": the part's owner.
+        owner = ground(phrase.split(" of ", 1)[1], sosg)
+        if owner.found:
+            return owner.node
     if g.found:
         return g.node
     if g.kind == "not_found":

@@ -304,5 +304,5 @@ def test_cli_bad_input_and_threshold(tmp_path):
     assert p.returncode == 2 and "no cases of family" in p.stderr
     p = _cli("eval-prompts", "--prompts", str(tmp_path))
     assert p.returncode == 2 and "no prompt-harness dataset" in p.stderr
-    p = _cli("eval-prompts", "--family", "sort", "--min-exact", "0.5")
+    p = _cli("eval-prompts", "--family", "sort", "--min-exact", "0.9")
     assert p.returncode == 1 and "sort" in p.stdout

@@ -53,8 +53,36 @@ def test_absent_object_is_a_refusal_naming_it(scene_graph):
 
 
 def test_to_means_in_for_a_container_and_near_otherwise(scene_graph):
+    import numpy as np
+
+    T = np.eye(4)
+    T[:3, 3] = [0.42, -0.05, 0.02]
+    scene_graph.add_node("cube", T, [0.04, 0.04, 0.04], aperture_m=0.04)
     assert _plan("move the orange to the plate", scene_graph).ops[1].args["relation"] == "in"
-    assert _plan("move the plate to the orange", scene_graph).ops[1].args["relation"] == "near"
+    assert _plan("move the cube to the orange", scene_graph).ops[1].args["relation"] == "near"
+
+
+def test_grasping_something_wider_than_the_gripper_is_refused(scene_graph):
+    plan = _plan("move the plate to the orange", scene_graph)
+    assert not plan.ops and "gripper opens to 6 cm" in plan.refusal
+
+
+def test_new_families_become_ops(scene_graph):
+    import numpy as np
+
+    from unimanip.memory.sosg import Part, Role
+
+    T = np.eye(4)
+    T[:3, 3] = [0.40, 0.15, 0.07]
+    scene_graph.add_node("cabinet", T, [0.2, 0.26, 0.13], role=Role.ARTICULATED,
+                         aperture_m=0.02, parts=[Part("drawer handle", state="closed")])
+    plan = _plan("open the drawer of the cabinet", scene_graph)
+    assert [o.tool for o in plan.ops] == ["move_to", "operate"]
+    assert plan.ops[1].args["t"][0] < -0.1 and plan.ops[1].args["gripper"] == "open"
+    assert plan.ops[1].expect[0].state == "open"
+    seq = _plan("pick up the orange and put it in the plate", scene_graph)
+    assert [o.text() for o in seq.ops] == ["move_to(node='orange_1', grasp=True)",
+                                           "move_to(node='plate_1', release=True, relation='in')"]
 
 
 def _reflect(op, failure, sosg, attempts=0, experience=()):
