@@ -53,6 +53,9 @@ def test_a_grasp_slip_is_recovered(tmp_path):
     listed = _run("memory", "list", "--json", tmp_path=tmp_path)
     assert any(e["diagnosis"] == "grasp_slip" and e["outcome"] == "success"
                for e in json.loads(listed.stdout))
+    cleared = _run("memory", "clear", "--yes", tmp_path=tmp_path)
+    assert cleared.returncode == 0 and "removed" in cleared.stdout
+    assert json.loads(_run("memory", "list", "--json", tmp_path=tmp_path).stdout) == []
 
 
 @pytest.mark.parametrize("command, words", [

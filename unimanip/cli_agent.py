@@ -157,8 +157,8 @@ def run(command: str = typer.Argument(..., help="What to do, e.g. 'put the orang
                       f"reports {ep.status}", highlight=False)
         out.print(f"agent: {ep.status}: {ep.message}  [dim]({ep.wall_time_s:.1f} s wall, "
                   f"{ep.sim_time_s:.1f} s robot time)[/]", highlight=False)
-        out.print(f"episode folder: [bold]{folder}[/] (trace.json, episode.gif, sosg.png, "
-                  "plan.png, alg.png, occupancy.png, esdf.png)")
+        files = sorted(f.name for f in folder.iterdir() if f.is_file()) if folder.exists() else []
+        out.print(f"episode folder: [bold]{folder}[/] ({', '.join(files)})", highlight=False)
     if ep.status in ("refused",) or (ep.status == "failed" and not ep.moved):
         raise typer.Exit(EXIT_BAD_INPUT)
     raise typer.Exit(EXIT_OK if success else EXIT_TASK_FAILED)
