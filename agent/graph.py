@@ -35,15 +35,19 @@ from typing import Any, Callable, Optional
 import numpy as np
 from langgraph.graph import END, START, StateGraph
 from pydantic import ValidationError
-
-from unimanip.agent.brains.base import (Brain, BrainError, BrainOutputError, PlanRequest,
-                                        ReflectRequest, ToolSpec, VerifyRequest)
+from unimanip.agent.brains.base import (
+    Brain,
+    BrainError,
+    BrainOutputError,
+    PlanRequest,
+    ReflectRequest,
+    ToolSpec,
+    VerifyRequest,
+)
 from unimanip.agent.config import AgentConfig
 from unimanip.agent.ops import Diagnosis, Op, Plan, Reflection, Verdict
 from unimanip.agent.state import AgentState, initial_state
 from unimanip.agent.verify import Verifier
-from unimanip.embodiment import Embodiment, Observation
-from unimanip.errors import UniManipError
 from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation, Role
 from unimanip.motion.ik import RelaxedIKConfig
 from unimanip.motion.kinematics import RobotKinematics
@@ -56,6 +60,10 @@ from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
 from unimanip.tools.motion_support import MotionService, box_corners, in_view
 from unimanip.tools.move_to import LOOK_HEIGHT_M, rise
 from unimanip.tools.registry import toolset
+
+from unimanip.embodiment import Embodiment, Observation
+from unimanip.errors import UniManipError
+from unimanip.serialise import jsonable
 
 log = logging.getLogger(__name__)
 
@@ -222,7 +230,7 @@ class Agent:
         self._add("motion", t_tool)
         self.timings_ms["motion"] -= looked
         entry = {"node": "act", "step": raw.get("step"), "op": op.text(), "tool": op.tool,
-                 "args": op.args, "result": _jsonable(result.to_dict()),
+                 "args": op.args, "result": jsonable(result.to_dict()),
                  "events": list(self.ctx.events), "motions": self.ctx.motions[n_motions:]}
         return self._out(state, "act", entry, t0, last_result=entry["result"])
 
@@ -583,7 +591,7 @@ class Agent:
         self.timings_ms[key] = self.timings_ms.get(key, 0.0) + (time.perf_counter() - t0) * 1e3
 
     def _out(self, state: AgentState, node: str, entry: dict, t0: float, **update) -> dict:
-        entry = _jsonable({**entry, "t_wall_s": round(time.perf_counter() - self._started, 3),
+        entry = jsonable({**entry, "t_wall_s": round(time.perf_counter() - self._started, 3),
                            "t_robot_s": round(float(self.body.state().stamp_s), 3)})
         t = time.perf_counter()
         update.update(trace=[*state.get("trace", []), entry],
@@ -601,6 +609,16 @@ class Agent:
             except Exception:  # a progress display must never break the run
                 log.exception("progress callback failed")
         return update
+
+
+def topology():
+    """The compiled ALG without a robot (the edges do not depend on one): for pictures."""
+    from types import SimpleNamespace
+
+    stub = SimpleNamespace(**{n: (lambda state: {}) for n in NODES},
+                           after_plan=Agent.after_plan, after_verify=Agent.after_verify,
+                           after_reflect=Agent.after_reflect)
+    return build_graph(stub).compile()
 
 
 def build_graph(agent: Agent) -> StateGraph:
@@ -642,15 +660,3 @@ def _validated(value, model):
     except ValidationError as exc:
         raise BrainOutputError(f"not a valid {model.__name__}: {exc.errors()[0]['msg']}",
                                raw=str(value)[:2000]) from None
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return x.item()
-    return x

@@ -30,6 +30,8 @@ from unimanip.sim.judge import JudgeResult, judge
 from unimanip.sim.scene import Scene
 from unimanip.sim.world import SimWorld
 
+from unimanip.serialise import json_default
+
 log = logging.getLogger(__name__)
 
 
@@ -169,7 +171,7 @@ def _write_folder(out: Path, episode: AgentEpisode, agent: Agent, state: dict,
     data = episode.to_dict(with_trace=True)
     data["thread_id"] = getattr(agent, "thread_id", None)
     data["sosg"] = state.get("sosg", {})
-    (out / "trace.json").write_text(json.dumps(data, indent=1, default=_default))
+    (out / "trace.json").write_text(json.dumps(data, indent=1, default=json_default))
     pictures = {}
     try:
         pictures["sosg"] = str(render_sosg(agent.sosg, out / "sosg.png",
@@ -203,16 +205,3 @@ def _op_text(raw: dict) -> dict:
             "expect": [e.get("kind") + (f" {e.get('subject')}" if e.get("subject") else "")
                        + (f" {e.get('reference')}" if e.get("reference") else "")
                        for e in raw.get("expect", [])]}
-
-
-def _default(o):
-    try:
-        import numpy as np
-
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-        if isinstance(o, np.generic):
-            return o.item()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(o)

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any, Optional
 
 from unimanip.errors import UniManipError
+from unimanip.serialise import json_default
 
 log = logging.getLogger(__name__)
 
@@ -487,7 +488,7 @@ def run_evaluation(jobs: Sequence[dict[str, Any]], out_dir: Path, workers: int =
         n_done += 1
         target = results_path if ok else out_dir / ERRORS_FILE
         with open(target, "a") as fh:
-            fh.write(json.dumps(rec, default=_json_default) + "\n")
+            fh.write(json.dumps(rec, default=json_default) + "\n")
         if ok:
             done[rec["key"]] = rec
         else:
@@ -527,16 +528,3 @@ def _end_with_newline(path: Path) -> None:
             fh.seek(-1, os.SEEK_END)
             if fh.read(1) != b"\n":
                 fh.write(b"\n")
-
-
-def _json_default(o):
-    try:
-        import numpy as np
-
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-        if isinstance(o, np.generic):
-            return o.item()
-    except ImportError:  # pragma: no cover
-        pass
-    return str(o)

@@ -171,33 +171,14 @@ def graph(out_png: Path = typer.Option(Path("out/alg.png"), "--out", help="PNG t
     """The Agent Logic Graph's topology: five nodes and their (conditional) edges."""
     from unimanip.agent.render import alg_mermaid, render_alg
 
-    compiled = _offline_graph()
+    from unimanip.agent.graph import topology
+
+    compiled = topology()
     if mermaid:
         print(alg_mermaid(compiled))
         return
     render_alg(compiled, out_png)
     out.print(f"wrote {out_png}")
-
-
-def _offline_graph():
-    """The compiled ALG without a robot (the topology does not depend on one)."""
-    from langgraph.graph import END, START, StateGraph
-
-    from unimanip.agent.graph import Agent, NODES
-    from unimanip.agent.state import AgentState
-
-    g = StateGraph(AgentState)
-    for name in NODES:
-        g.add_node(name, lambda s: {})
-    g.add_edge(START, "perceive")
-    g.add_edge("perceive", "plan")
-    g.add_conditional_edges("plan", Agent.after_plan, {"act": "act", END: END})
-    g.add_edge("act", "verify")
-    g.add_conditional_edges("verify", Agent.after_verify,
-                            {"act": "act", "reflect": "reflect", END: END})
-    g.add_conditional_edges("reflect", Agent.after_reflect,
-                            {"act": "act", "plan": "plan", END: END})
-    return g.compile()
 
 
 @tools_app.command("list")
