@@ -49,7 +49,8 @@ class DrawerOracle(PickPlaceOracle):
         pull_dir = -self.world.fixture_link_pose(cab, "base")[:3, 0]   # the drawer's opening axis
         along_bar = handle_T[:3, 1]
         yaw = self._best_yaw(bar[:2], math.atan2(along_bar[1], along_bar[0]), math.pi)
-        grasp_T = top_down(bar, yaw)
+        goal_q = DRAWER_OPEN_TO_M if task.family is TaskFamily.OPEN_DRAWER else DRAWER_CLOSE_TO_M
+        grasp_T = self._handle_grasp(bar, yaw, (goal_q - self.world.joint_position(cab)) * pull_dir)
         self.body.set_gripper(HANDLE_PREGRASP_OPENING_M)
         pre = grasp_T.copy()
         pre[2, 3] = max(SAFE_TCP_Z_M, bar[2] + 0.10)
@@ -64,7 +65,6 @@ class DrawerOracle(PickPlaceOracle):
         # lag, whichever way the drawer moves. Aim past the goal by that much, then
         # correct from the joint reading (at most twice).
         lag = result.opening_m / 2
-        goal_q = DRAWER_OPEN_TO_M if task.family is TaskFamily.OPEN_DRAWER else DRAWER_CLOSE_TO_M
         for attempt in range(3):
             q_now = self.world.joint_position(cab)
             error = goal_q - q_now
@@ -83,6 +83,24 @@ class DrawerOracle(PickPlaceOracle):
         self._move_line(up, "rise off the handle", speed=0.5)
         self._move_joints(self.spec.observe_q, "back to the observation pose")
         self.world.settle(0.5)
+
+
+    def _handle_grasp(self, bar: np.ndarray, yaw: float, stroke: np.ndarray) -> np.ndarray:
+        """The top-down grasp of the bar (heading ``yaw`` or a half turn on) from which the
+        straight pull or push by ``stroke`` (metres, F_b) stays on one IK branch: the
+        natural heading can drive the last joint past its limit along a 12 cm push."""
+        for y in (yaw, yaw + math.pi):
+            g = top_down(bar, y)
+            try:
+                q = self._ik(g, self.world.arm_q())
+            except OracleFailure:
+                continue
+            end = g.copy()
+            end[:3, 3] = end[:3, 3] + stroke
+            n = max(4, int(np.linalg.norm(stroke) / 0.01))
+            if self._line_q_path(g, end, q, n) is not None:
+                return g
+        return top_down(bar, yaw)
 
 
 class ButtonOracle(PickPlaceOracle):
