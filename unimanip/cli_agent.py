@@ -11,9 +11,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from unimanip.cli import (EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, _config, app, err, out,
-                          user_errors)
-from unimanip.errors import UniManipError
+from unimanip.cli import EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, _config, app, out, user_errors
 
 DEFAULT_SCENE = "vla12_put_orange_in_yellow_plate"
 
@@ -260,5 +258,3 @@ def memory_clear(memory_dir: Optional[Path] = typer.Option(None, help="Memory fo
     n = store.clear()
     out.print(f"removed {n} entries from {store.path}")
 
-
-_ = (EXIT_BAD_INPUT, err, UniManipError)
