@@ -52,13 +52,11 @@ from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation, Role
 from unimanip.motion.ik import RelaxedIKConfig
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.planner import PlannerConfig
-from unimanip.motion.trajectory import smoothstep_move
-from unimanip.motion.views import look_at
 from unimanip.perception.pipeline import Perception
 from unimanip.perception.scan import scan
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
-from unimanip.tools.motion_support import MotionService, box_corners, in_view
-from unimanip.tools.move_to import LOOK_HEIGHT_M, rise
+from unimanip.tools.motion_support import MotionService, box_corners, in_view, look_down_at
+from unimanip.tools.move_to import rise
 from unimanip.tools.registry import toolset
 
 from unimanip.embodiment import Embodiment, Observation
@@ -471,19 +469,10 @@ class Agent:
 
     def _look(self, point_m: np.ndarray) -> Optional[float]:
         """Look down at ``point_m`` and fold the frame in; the frame's stamp, or None."""
-        q = self.body.state().joint_positions
-        try:
-            view = look_at(self.kin, np.asarray(point_m) * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
-                           tilt_rad=0.0, yaw_rad=0.0)
-        except UniManipError as exc:
-            log.info("no look at %s: %s", np.round(point_m, 3).tolist(), exc)
-            return None
         rise(self.ctx)
-        self.body.follow_joint_trajectory(smoothstep_move(
-            self.body.state().joint_positions, view.q, self.body.spec.velocity_limits,
-            self.config.speed_scale))
-        obs = self.body.observe()
-        self.ctx.frames.append(obs)
+        obs = look_down_at(self.ctx, point_m, self.config.speed_scale)
+        if obs is None:
+            return None
         self._refresh(obs)
         self.sosg.relations_from_geometry(obs.stamp_s)
         return obs.stamp_s

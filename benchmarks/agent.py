@@ -44,14 +44,11 @@ def _episode(job: tuple) -> dict:
         return {"scene": name, "seed": seed, "variant": variant, "fault": fault,
                 "success": False, "error": f"{type(exc).__name__}: {exc}",
                 "wall_s": time.perf_counter() - t}
-    t_ms = ep.timings_ms
-    visits = max(1, int(t_ms.get("visits", 0)))
-    rest = t_ms.get("node_total", 0.0) - sum(t_ms.get(k, 0.0) for k in
-                                             ("perception", "motion", "brain", "memory"))
     return {"scene": name, "seed": seed, "variant": variant, "fault": fault,
             "success": ep.success, "status": ep.status, "reason": ep.judge.reason,
             "reflections": [r["diagnosis"] + ":" + r["action"] for r in ep.reflections],
-            "visits": visits, "overhead_ms": max(0.0, rest) / visits,
+            "visits": int(ep.timings_ms.get("visits", 0)),
+            "overhead_ms": ep.overhead_ms_per_node,
             "wall_s": time.perf_counter() - t}
 
 

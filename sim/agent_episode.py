@@ -57,6 +57,8 @@ class AgentEpisode:
     wall_time_s: float
     sim_time_s: float
     timings_ms: dict[str, float] = field(default_factory=dict)
+    overhead_ms_per_node: float = 0.0
+    """The agent's own time per node visit (:meth:`Agent.overhead_ms_per_node`)."""
     fault_log: list[dict[str, Any]] = field(default_factory=list)
     """What the simulator injected (simulator side; the agent never saw it)."""
     ground_truth_perception: bool = False
@@ -78,6 +80,7 @@ class AgentEpisode:
              "reflections": self.reflections, "wall_time_s": round(self.wall_time_s, 3),
              "sim_time_s": round(self.sim_time_s, 3),
              "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
+             "overhead_ms_per_node": round(self.overhead_ms_per_node, 3),
              "fault_log": self.fault_log, "out_dir": self.out_dir}
         if with_trace:
             d["trace"] = self.trace
@@ -152,7 +155,9 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
             plan=state.get("plan", []), nodes_visited=state.get("nodes_visited", []),
             reflections=state.get("reflections", []),
             wall_time_s=time.perf_counter() - start, sim_time_s=world.sim_time_s - t0,
-            timings_ms=dict(agent.timings_ms), fault_log=list(getattr(world, "fault_log", [])),
+            timings_ms=dict(agent.timings_ms),
+            overhead_ms_per_node=agent.overhead_ms_per_node(),
+            fault_log=list(getattr(world, "fault_log", [])),
             ground_truth_perception=pipeline.ground_truth,
             out_dir=str(out) if out is not None else None, trace=state.get("trace", []))
         if out is not None:

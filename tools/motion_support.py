@@ -20,11 +20,13 @@ import numpy as np
 
 from unimanip.embodiment import Embodiment, Observation, TrajectoryResult, TrajectoryStatus
 from unimanip.errors import (GoalBlockedError, NoPathError, OutsideWorkspaceError, PlanningError,
-                             StartBlockedError, TrajectoryCheckError, UnreachableError)
+                             StartBlockedError, TrajectoryCheckError, UniManipError,
+                             UnreachableError)
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.occupancy import ExclusionBox, OccupancyMap, build_occupancy
 from unimanip.motion.planner import MotionPlanner, PlannedMotion, PlannerConfig
-from unimanip.motion.views import project
+from unimanip.motion.trajectory import smoothstep_move
+from unimanip.motion.views import look_at, project
 
 log = logging.getLogger(__name__)
 
@@ -100,13 +102,6 @@ def frames_seeing(frames: Sequence[Observation], points_m: np.ndarray, k: int = 
     return [obs for _, obs in ranked[:k]]
 
 
-def frame_seeing(frames: Sequence[Observation], points_m: np.ndarray,
-                 margin_px: int = 4) -> Optional[Observation]:
-    """The best of :func:`frames_seeing`, or None without frames."""
-    best = frames_seeing(frames, points_m, k=1, margin_px=margin_px)
-    return best[0] if best else None
-
-
 def in_view(obs: Observation, point_m, margin: float = 0.06, finger_band: float = 0.22) -> bool:
     """Whether ``point_m`` (F_b) projects inside ``obs``'s image, ``margin`` (a fraction)
     from its sides and above the bottom ``finger_band``, which the fingers hide."""
@@ -153,3 +148,31 @@ def yaws_by_margin(service: MotionService, position_m, yaws: Sequence[float], q_
         travel = float(np.max(np.abs(sol.q - q0)))
         (roomy if margin >= min_margin_rad else tight).append((travel, -margin, yaw))
     return [y for *_, y in sorted(roomy)] + [y for *_, y in sorted(tight, key=lambda t: t[1])]
+
+
+LOOK_HEIGHT_M = 0.40
+"""Camera height of a closer look (before a grasp or a place, to verify), metres."""
+
+
+def look_down_at(ctx, point_m, speed_scale: Optional[float] = None,
+                 what: str = "") -> Optional[Observation]:
+    """Move the wrist camera above ``point_m`` (F_b; projected to the table) looking
+    straight down, take one frame and keep it in ``ctx.frames``; None (after logging why)
+    when the arm cannot look there or the move did not arrive. ``ctx`` is a ToolContext."""
+    body = ctx.body
+    q = body.state().joint_positions
+    label = what or str(np.round(np.asarray(point_m, dtype=float), 3).tolist())
+    try:
+        view = look_at(ctx.kinematics, np.asarray(point_m, dtype=float) * [1, 1, 0], q,
+                       height_m=LOOK_HEIGHT_M, tilt_rad=0.0, yaw_rad=0.0)
+    except UniManipError as exc:
+        ctx.log(f"no look at {label}: {exc}")
+        return None
+    res = body.follow_joint_trajectory(smoothstep_move(
+        q, view.q, body.spec.velocity_limits, speed_scale or ctx.speed_scale))
+    if not res.reached:
+        ctx.log(f"look at {label}: {res.status.value} {res.message}")
+        return None
+    obs = body.observe()
+    ctx.frames.append(obs)
+    return obs

@@ -26,15 +26,14 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from unimanip.embodiment import Observation
-from unimanip.errors import PlanningError, UniManipError
+from unimanip.errors import PlanningError
 from unimanip.geometry import top_down
 from unimanip.memory.sosg import ROBOT_ID, Node, Relation
 from unimanip.motion.occupancy import ExclusionBox
-from unimanip.motion.trajectory import smoothstep_move
-from unimanip.motion.views import look_at
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
-from unimanip.tools.motion_support import (box_corners, frames_seeing, in_view, planning_failure,
-                                           trajectory_failure, yaws_by_margin)
+from unimanip.tools.motion_support import (box_corners, frames_seeing, in_view, look_down_at,
+                                           planning_failure, trajectory_failure,
+                                           yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -46,8 +45,6 @@ PLACE_DROP_M = 0.012
 """Gap between the held object's bottom and the surface it is released onto, metres."""
 HOLD_MIN_OPENING_M = 0.002
 """A gripper closed to less than this holds nothing, metres."""
-LOOK_HEIGHT_M = 0.40
-"""Camera height of the look before a grasp, metres."""
 SHALLOW_CONTAINER_M = 0.04
 """Containers lower than this (plates) are placed onto their top, deeper ones into them."""
 
@@ -121,7 +118,7 @@ class MoveTo(Tool):
         res = rise(ctx)
         if res is not None:
             return res
-        obs = self._look_at(node, ctx)
+        obs = look_down_at(ctx, node.position_m, what=node.id)
         if obs is not None and ctx.refresh is not None:
             ctx.refresh(obs)
             if args.node not in ctx.sosg or not ctx.sosg.get(args.node).present:
@@ -199,26 +196,6 @@ class MoveTo(Tool):
         return yaws_by_margin(ctx.planner, goal[:3, 3], [yaw + k * step for k in range(n)],
                               ctx.body.state().joint_positions)
 
-    def _look_at(self, node: Node, ctx: ToolContext,
-                 speed: Optional[float] = None) -> Optional[Observation]:
-        """Put the camera above the object and take one frame (None if it cannot)."""
-        kin, body = ctx.kinematics, ctx.body
-        q = body.state().joint_positions
-        try:
-            view = look_at(kin, node.position_m * [1, 1, 0], q, height_m=LOOK_HEIGHT_M,
-                           tilt_rad=0.0, yaw_rad=0.0)
-        except UniManipError as exc:
-            ctx.log(f"no look at {node.id}: {exc}")
-            return None
-        res = body.follow_joint_trajectory(smoothstep_move(
-            q, view.q, body.spec.velocity_limits, speed or ctx.speed_scale))
-        if not res.reached:
-            ctx.log(f"look at {node.id}: {res.status.value} {res.message}")
-            return None
-        obs = body.observe()
-        ctx.frames.append(obs)
-        return obs
-
     # -- release -------------------------------------------------------------------------
 
     def _release(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
@@ -231,7 +208,7 @@ class MoveTo(Tool):
         # Look at the destination first: its pose from a frame centred on it, and a
         # single-view occupancy that sees all of it (a container at the edge of the scan
         # views is partly unknown space there, which the planner must treat as occupied).
-        look = self._look_at(node, ctx, speed=ctx.carry_speed_scale)
+        look = look_down_at(ctx, node.position_m, ctx.carry_speed_scale, what=node.id)
         if look is not None and ctx.refresh is not None:
             ctx.refresh(look)
             if args.node in ctx.sosg and ctx.sosg.get(args.node).present:
