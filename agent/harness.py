@@ -278,6 +278,8 @@ def _merge_operates(ops: list[_Norm]) -> list[_Norm]:
             frame, gripper = op.key
             if still and gripper is None:
                 continue
+            if still and out and out[-1].tool == "move_to":
+                continue   # closing the fingers before a press: part of getting there
             if still and out and out[-1].tool == "operate" and out[-1].key[1] is None:
                 prev = out.pop()
                 op = _Norm("operate", (prev.key[0], gripper), prev.t, prev.r, prev.accept)

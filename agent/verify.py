@@ -23,7 +23,7 @@ import numpy as np
 from unimanip.agent.ops import Expect, ExpectKind, Op, Verdict
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.geometry import rotation_angle
-from unimanip.memory.sosg import SOSG, Relation
+from unimanip.memory.sosg import SOSG, Relation, Role
 from unimanip.tools.base import ToolResult
 
 log = logging.getLogger(__name__)
@@ -91,6 +91,11 @@ class Verifier:
                 if not ok:
                     reasons.append(why)
             elif e.kind is ExpectKind.PART_STATE:
+                # The state is what perception sees now (a drawer's front against its
+                # cabinet's face), not what the command meant to do: look again first.
+                if stamp is None and result.ok and self.reperceive and self.look is not None \
+                        and e.subject in self.sosg:
+                    stamp = self.look(_part_point(self.sosg.get(e.subject), e.part))
                 node = self.sosg.get(e.subject) if e.subject in self.sosg else None
                 state = node.part(e.part).state if node is not None and e.part else None
                 ok = state == e.state
@@ -133,8 +138,20 @@ class Verifier:
         rels = self.sosg.relation_between(e.subject, e.reference)
         if _REL[e.kind] in rels or (e.kind is ExpectKind.NEAR and Relation.NEXT_TO in rels):
             return True, ""
+        # The graph says "in" for anything resting within a container's footprint; a
+        # thing put "on" a plate (or a tray, a bin's floor) is exactly that.
+        if (e.kind is ExpectKind.ON and Relation.IN in rels
+                and self.sosg.get(e.reference).role is Role.CONTAINER):
+            return True, ""
         have = ", ".join(r.value for r in rels) or "no relation"
         return False, f"{e.subject} is not {e.kind.value} {e.reference} ({have})"
+
+
+def _part_point(node, part: Optional[str]) -> np.ndarray:
+    """Where to look to see a part's state: the part (a drawer handle shows, with the
+    cabinet face behind it, how far the drawer is out), else the node's centre."""
+    p = next((q for q in node.parts if part and q.name.lower() == part.lower()), None)
+    return p.pose[:3, 3].copy() if p is not None and p.pose is not None else node.position_m
 
 
 def _pose_reached(obs: Observation, result: ToolResult) -> tuple[bool, float, float]:

@@ -293,9 +293,16 @@ class Part(_ArrayEq):
     """Mechanism state (``"open"``, ``"closed"``, ``"pressed"``), None if unknown."""
     pose: Optional[np.ndarray] = None
     """(4, 4) part pose in F_b (e.g. the handle's grasp frame), None if unknown."""
+    travel_m: Optional[float] = None
+    """Measured joint coordinate of the mechanism, metres (how far a drawer is out, how far
+    a cap is pressed in), None if unknown."""
 
     def __post_init__(self) -> None:
         self.name = " ".join(str(self.name).split())
+        if self.travel_m is not None:
+            self.travel_m = float(self.travel_m)
+            if not math.isfinite(self.travel_m):
+                raise SOSGError(f"travel_m of part {self.name!r} must be finite")
         if not self.name:
             raise SOSGError("a part needs a non-empty name such as 'upper drawer handle'")
         self.function = str(self.function)
@@ -990,7 +997,8 @@ def node_line(n: Node) -> str:
         s += ", articulated"
     if n.parts:
         s += ", parts: " + "; ".join(
-            p.name + (f"={p.state}" if p.state is not None else "") for p in n.parts)
+            p.name + (f"={p.state}" if p.state is not None else "")
+            + (f" ({p.travel_m * 100:.1f} cm)" if p.travel_m is not None else "") for p in n.parts)
     if n.semantic.context:
         s += f', "{n.semantic.context}"'
     s += f" [{n.backend or 'unknown'} {n.confidence:.2f}]"
@@ -1007,7 +1015,8 @@ def _arr(a: Optional[np.ndarray]) -> Optional[list]:
 
 
 def _part_to_dict(p: Part) -> dict:
-    return {"name": p.name, "function": p.function, "state": p.state, "pose": _arr(p.pose)}
+    return {"name": p.name, "function": p.function, "state": p.state, "pose": _arr(p.pose),
+            "travel_m": p.travel_m}
 
 
 def _record_to_dict(r: ObservationRecord) -> dict:

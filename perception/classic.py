@@ -45,7 +45,7 @@ class ClassicDetector:
         wanted = self._wanted(queries)
         out = []
         for cand in segment_objects(obs, self.segmentation):
-            ranked = self.lexicon.rank_categories(cand.shape, cand.geometry.extents_m, cand.colour)
+            ranked = self._rank(cand)
             if not ranked or ranked[0][1] < self.min_fit:
                 continue
             if wanted is not None:
@@ -59,8 +59,13 @@ class ClassicDetector:
             out.append(self._proposal(cand, label, score, ranked[:3], " ".join(queries)))
         return out
 
+    def _rank(self, cand: Candidate) -> list[tuple[str, float]]:
+        # The outline says round or rectangular only when the view saw all of it.
+        fill = None if cand.truncated or cand.occluded else cand.geometry.footprint_fill
+        return self.lexicon.rank_categories(cand.shape, cand.geometry.extents_m, cand.colour, fill)
+
     def _best(self, cand: Candidate) -> float:
-        ranked = self.lexicon.rank_categories(cand.shape, cand.geometry.extents_m, cand.colour)
+        ranked = self._rank(cand)
         return ranked[0][1] if ranked else 0.0
 
     def _wanted(self, queries: Sequence[str]) -> Optional[set[str]]:

@@ -176,6 +176,11 @@ def fit_table_plane(points_m: np.ndarray, *, inlier_m: float = 0.004,
     does not need that (a mobile base on a slope, a calibration error of a degree,
     which tilts a 0.5 m-wide view by ~9 mm) and costs ~2 ms.
 
+    Nothing rests below the table: when at least ``BELOW_TABLE_FRACTION`` of the points
+    lie more than ``BELOW_TABLE_M`` under the winning plane, that plane is the top of
+    something big that fills the view (a cabinet seen from close above) and the fit is
+    redone on the points below it (at most twice).
+
     Raises ValueError when fewer than 3 points are given or no hypothesis is valid.
     """
     pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
@@ -184,6 +189,32 @@ def fit_table_plane(points_m: np.ndarray, *, inlier_m: float = 0.004,
         raise ValueError(f"a plane needs at least 3 points, got {len(pts)}")
     if len(pts) > max_points:
         pts = pts[:: -(-len(pts) // max_points)]
+    kwargs = dict(inlier_m=inlier_m, iterations=iterations, max_tilt_rad=max_tilt_rad,
+                  seed=seed, refinements=refinements, min_band_m=min_band_m)
+    plane = _fit_plane(pts, **kwargs)
+    for _ in range(2):
+        below = plane.height(pts) < -BELOW_TABLE_M
+        if below.mean() < BELOW_TABLE_FRACTION or below.sum() < 50:
+            break
+        try:
+            lower = _fit_plane(pts[below], **kwargs)
+        except ValueError:
+            break
+        # the inlier fraction is reported over all the points, as for a direct fit
+        inl = np.abs(lower.height(pts)) <= 3 * max(lower.sigma_m, min_band_m)
+        plane = TablePlane(lower.normal, lower.offset_m, float(inl.mean()), lower.sigma_m)
+    return plane
+
+
+BELOW_TABLE_M = 0.02
+"""Points this far under a fitted plane count as below it, metres."""
+BELOW_TABLE_FRACTION = 0.1
+"""Share of the points below a fitted plane that makes it an object's top, not the table."""
+
+
+def _fit_plane(pts: np.ndarray, *, inlier_m: float, iterations: int, max_tilt_rad: float,
+               seed: int, refinements: int, min_band_m: float) -> TablePlane:
+    """One MSAC fit (see :func:`fit_table_plane`) of finite points (N, 3)."""
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, len(pts), size=(iterations, 3))
     normals, offsets = _plane_from_three(pts[idx])
@@ -400,6 +431,8 @@ def object_geometry(points_m: np.ndarray, rgb: Optional[np.ndarray] = None,
 
     mean_rgb = C.mean(axis=0, dtype=float) if C is not None else np.zeros(3)
     return ObjectGeometry(
+        footprint_fill=footprint_fill(box_xy, a, ay[:2], (s_lo, s_hi), (t_lo, t_hi)),
+        footprint_solidity=footprint_solidity(xy, k),
         centroid_m=centre,
         extents_m=extents,
         axes=axes,
@@ -409,6 +442,59 @@ def object_geometry(points_m: np.ndarray, rgb: Optional[np.ndarray] = None,
         n_points=n_inliers,
         mean_rgb=mean_rgb,
     )
+
+
+def footprint_fill(xy: np.ndarray, ax: np.ndarray, ay: np.ndarray,
+                   s_span: tuple[float, float], t_span: tuple[float, float]) -> float:
+    """Area of the convex hull of the footprint points ``xy`` (N, 2), clipped to their
+    robust box (``s_span`` along unit ``ax``, ``t_span`` along ``ay``, metres), over
+    the box's area: about 1 for a rectangle seen whole, pi/4 = 0.785 for a disc or an
+    ellipse. NaN for fewer than 3 points or a degenerate box.
+
+    Clipping to the box keeps the 2 % of outline points beyond each percentile from
+    pushing a rectangle's ratio past 1 (measured 0.98-1.005 for whole open bins;
+    0.80-0.83 for bowls and plates). A view that cuts the object off measures the
+    hull of what it sees, which says little (0.6-0.96): callers use the ratio only
+    from views that saw the object whole.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    area_box = (s_span[1] - s_span[0]) * (t_span[1] - t_span[0])
+    if len(xy) < 3 or area_box <= 1e-8:
+        return float("nan")
+    st = np.column_stack([np.clip(xy @ ax, *s_span), np.clip(xy @ ay, *t_span)])
+    try:
+        hull = ConvexHull(st)
+    except QhullError:  # collinear points
+        return float("nan")
+    return float(hull.volume / area_box)   # a 2-D hull's "volume" is its area
+
+
+SOLIDITY_CELL_M = 0.005
+"""Grid cell of :func:`footprint_solidity` for a full-density cloud, metres."""
+
+
+def footprint_solidity(xy: np.ndarray, stride: int = 1) -> float:
+    """Share of the footprint's convex hull that the points cover: their xy (N, 2)
+    rasterised on a :data:`SOLIDITY_CELL_M` grid (wider by sqrt(``stride``) for a cloud
+    thinned by that stride), occupied cells over the hull's area in cells. About 0.9-1
+    for anything solid seen from above (fruit, a cube, a bowl), about half for a bar
+    on two posts (a drawer handle: the table shows between the posts). NaN for fewer
+    than 3 points."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    if len(xy) < 3:
+        return float("nan")
+    cell = SOLIDITY_CELL_M * float(np.sqrt(max(stride, 1)))
+    try:
+        hull = ConvexHull(xy)
+    except QhullError:
+        return float("nan")
+    cells = len(np.unique(np.floor(xy / cell).astype(np.int64), axis=0))
+    # A hull of cells is larger than the hull of their points by about half a cell all
+    # round: compare with the hull grown by that margin.
+    grown = hull.volume + hull.area * cell / 2 + np.pi * (cell / 2) ** 2
+    return float(min(1.0, cells * cell * cell / grown))
 
 
 def fit_circle_xy(points_xy: np.ndarray, iterations: int = 3) -> tuple[np.ndarray, float, float]:

@@ -48,9 +48,18 @@ log = logging.getLogger(__name__)
 DEFAULT_LEXICON_PATH = Path(__file__).resolve().parent / "data" / "lexicon.yaml"
 """The packaged lexicon."""
 
-ROLES = ("manipulatable", "container", "support")
+ROLES = ("manipulatable", "container", "support", "articulated", "fixture")
 """What the robot can do with a category: grasp and move it, put things in it, put
-things on it."""
+things on it, operate its parts (a cabinet's drawer), operate it in place (a button)."""
+
+FOOTPRINTS = ("round", "rectangular")
+"""Outline classes a category may declare (``footprint:``); see :meth:`Lexicon._footprint_factor`."""
+FOOTPRINT_ROUND_MAX = 0.87
+"""Footprint fill (hull area / box area) up to which an outline is round (a disc: 0.785)."""
+FOOTPRINT_RECTANGULAR_MIN = 0.93
+"""Footprint fill from which an outline is rectangular (a rectangle: 1)."""
+FOOTPRINT_MISMATCH = 0.35
+"""Factor for an outline clearly of the other class."""
 
 MATERIALS = ("organic", "plastic", "ceramic", "wood", "wicker", "metal", "glass", "paper")
 """Material names a category may give."""
@@ -128,6 +137,8 @@ class Category:
     """One short sentence about what it is; embedded to map unseen nouns."""
     context: tuple[str, ...] = ()
     """Further short phrases embedded with the description (its kind, its use)."""
+    footprint: Optional[str] = None
+    """``round`` or ``rectangular`` outline seen from above, None when either is usual."""
 
     @property
     def role(self) -> str:
@@ -352,6 +363,7 @@ class Lexicon:
         shape: Optional[str] = None,
         extents_m: Optional[Sequence[float]] = None,
         colour: Optional[str] = None,
+        footprint_fill: Optional[float] = None,
     ) -> float:
         """How well an observed object fits ``category``'s priors, in [0, 1].
 
@@ -365,13 +377,18 @@ class Lexicon:
         length / width (1 inside the prior's range, falling off as a Gaussian in log-size
         outside it: 30 % out gives 0.6, twice the limit 0.03) and a colour factor
         (1 typical, 0.6 sometimes, 0.7 for a category of any colour, the confusion
-        value otherwise).
+        value otherwise), times an outline factor when the category declares a
+        ``footprint`` and ``footprint_fill`` (convex-hull area over box area, from a view
+        that saw the object whole) is given: 1 for the declared class, falling linearly
+        to :data:`FOOTPRINT_MISMATCH` between :data:`FOOTPRINT_ROUND_MAX` and
+        :data:`FOOTPRINT_RECTANGULAR_MIN`.
         """
         cat = self.get(category)
         return float(
             self._shape_factor(cat, shape)
             * self._size_factor(cat, extents_m)
             * self._colour_factor(cat, colour)
+            * self._footprint_factor(cat, footprint_fill)
         )
 
     def rank_categories(
@@ -379,9 +396,10 @@ class Lexicon:
         shape: Optional[str] = None,
         extents_m: Optional[Sequence[float]] = None,
         colour: Optional[str] = None,
+        footprint_fill: Optional[float] = None,
     ) -> list[tuple[str, float]]:
         """Every category with its :meth:`category_likelihood`, best first."""
-        scores = [(name, self.category_likelihood(name, shape, extents_m, colour))
+        scores = [(name, self.category_likelihood(name, shape, extents_m, colour, footprint_fill))
                   for name in self._categories]
         return sorted(scores, key=lambda s: -s[1])
 
@@ -396,6 +414,16 @@ class Lexicon:
         if shape in cat.shapes:
             return 0.85
         return max(self.shape_similarity(shape, s) for s in cat.shapes)
+
+    @staticmethod
+    def _footprint_factor(cat: Category, fill: Optional[float]) -> float:
+        if cat.footprint is None or fill is None or not math.isfinite(fill):
+            return 1.0
+        # 0 at a round outline's fill, 1 at a rectangle's
+        x = min(1.0, max(0.0, (fill - FOOTPRINT_ROUND_MAX)
+                         / (FOOTPRINT_RECTANGULAR_MIN - FOOTPRINT_ROUND_MAX)))
+        fit = x if cat.footprint == "rectangular" else 1.0 - x
+        return FOOTPRINT_MISMATCH + (1.0 - FOOTPRINT_MISMATCH) * fit
 
     @staticmethod
     def _size_factor(cat: Category, extents_m: Optional[Sequence[float]]) -> float:
@@ -896,7 +924,7 @@ def _singulars(n: str) -> list[str]:
 # --------------------------------------------------------------------------- parsing
 
 _CATEGORY_FIELDS = {"roles", "shapes", "size_m", "colours", "other_colours", "material",
-                    "synonyms", "plurals", "description", "context"}
+                    "synonyms", "plurals", "description", "context", "footprint"}
 _REQUIRED = ("roles", "shapes", "size_m", "colours", "material", "description")
 _EMBEDDING_FIELDS = {f for f in EmbeddingSettings.__dataclass_fields__}
 
@@ -1064,12 +1092,16 @@ def _parse_category(name: str, raw: Any, shapes: Sequence[str], colours: Sequenc
     synonyms = _str_list(raw.get("synonyms"), f"{where}.synonyms", problems)
     plurals = _str_list(raw.get("plurals"), f"{where}.plurals", problems)
     context = _str_list(raw.get("context"), f"{where}.context", problems)
+    footprint = raw.get("footprint")
+    if footprint is not None and footprint not in FOOTPRINTS:
+        problems.append(f"{where}.footprint: expected one of {', '.join(FOOTPRINTS)}, "
+                        f"got {footprint!r}")
     if len(problems) > n0:
         return None
     return Category(name=name, roles=roles, shapes=cat_shapes, size=prior, colours=typical,
                     any_colour=any_colour, other_colours=other, other_any=other_any,
                     material=str(material), synonyms=synonyms, plurals=plurals,
-                    description=desc.strip(), context=context)
+                    description=desc.strip(), context=context, footprint=footprint)
 
 
 def _parse_embedding(raw: Any, problems: list[str]) -> EmbeddingSettings:

@@ -33,6 +33,7 @@ from unimanip.embodiment import Observation
 from unimanip.errors import ConfigError
 from unimanip.memory.sosg import SOSG, Physical, Role
 from unimanip.perception.geometry import masked_points, object_geometry
+from unimanip.perception.parts import attach_parts, bar_like
 from unimanip.perception.types import Detector, ObjectGeometry, Proposal
 
 log = logging.getLogger(__name__)
@@ -112,7 +113,12 @@ class Perception:
         t_all = time.perf_counter()
         for i, frame in enumerate(frames):
             self._one(frame, queries, result, i)
-        graph.relations_from_geometry(frames[-1].stamp_s if frames else 0.0)
+        stamp = frames[-1].stamp_s if frames else 0.0
+        bars = {d.node_id for d in result.detections if bar_like(d.geometry)}
+        owner = attach_parts(graph, stamp, handle_candidates=bars)
+        for d in result.detections:   # a handle's detections now belong to its cabinet
+            d.node_id = owner.get(d.node_id, d.node_id)
+        graph.relations_from_geometry(stamp)
         result.timings_ms["total"] = (time.perf_counter() - t_all) * 1e3
         return result
 
@@ -155,6 +161,8 @@ class Perception:
             truncated = _touches_border(mask, cfg.border_px) or bool(prop.attributes.get("occluded"))
             if truncated and self._round(prop):
                 geom = _complete_round(obs, mask, geom, cfg.border_px)
+            if self._maybe_articulated(prop, geom):
+                geom = _top_face(obs, mask, geom)
             node_id, created = self._fold(result.sosg, prop, geom, truncated, obs.stamp_s)
             result.detections.append(Detection(prop, geom, node_id, created, truncated))
         _add(result.timings_ms, "lift_and_fold", t)
@@ -166,7 +174,8 @@ class Perception:
         # and its centre are less trustworthy than a whole view's. The node this
         # observation is of (its *twin*) is updated only by a better view: a whole view
         # replaces a cut one (whatever the labels: a cut-off orange can look like a
-        # carrot), a cut view replaces a cut one only if it shows more of the object,
+        # carrot), a cut view replaces a cut one only if it shows more of the object
+        # (a larger footprint),
         # and never a whole one.
         radius = None
         if truncated:
@@ -175,12 +184,17 @@ class Perception:
                 # A cut-off sliver of the same colour inside a whole object's footprint
                 # (a plate's rim at the image border) is part of that object.
                 return host.id, False
-        twin = _twin(sosg, geom, prop.label, truncated)
+        label = prop.label
+        twin = _twin(sosg, geom, label, truncated, prop.attributes.get("colour"))
         if twin is not None:
             twin_cut = _cut(twin)
-            if truncated and (not twin_cut or _span(geom.extents_m) <= _span(twin.kinematic.extents_m)):
+            if truncated and (not twin_cut or _area(geom.extents_m) <= _area(twin.kinematic.extents_m)):
                 return twin.id, False
-            if twin.category != prop.label:
+            if twin.role is Role.ARTICULATED and twin.parts:
+                # Recognised by its parts (a cabinet by its drawer handle): it stays what
+                # it is, whatever the next look at it alone suggests.
+                label = twin.category
+            if twin.category != label:
                 if twin_cut:
                     log.debug("%s (seen cut off) replaced by a better view of a %s", twin.id, prop.label)
                     sosg.remove_node(twin.id)
@@ -191,14 +205,34 @@ class Perception:
         physical = Physical(colour=colour, rgb=np.asarray(attrs.get("rgb", geom.mean_rgb), float),
                             shape=attrs.get("shape", "unknown"),
                             material=attrs.get("material", ""))
-        role = attrs.get("role") or _default_role(prop.label)
-        context = prop.query or f"{colour} {prop.label}".strip()
+        role = (attrs.get("role") if label == prop.label else None) or _default_role(label)
+        context = prop.query or f"{colour} {label}".strip()
         node, created = sosg.upsert(
-            prop.label, geom.pose, geom.extents_m, stamp_s, source, confidence=prop.score,
+            label, geom.pose, geom.extents_m, stamp_s, source, confidence=prop.score,
             role=role, context=context, aperture_m=geom.aperture_m, grasp_T=geom.grasp_T,
             physical=physical, ground_truth=bool(attrs.get("ground_truth", False)),
             radius_m=radius)
+        if not truncated:
+            _drop_pieces_inside(sosg, node)
         return node.id, created
+
+    @staticmethod
+    def _maybe_articulated(prop: Proposal, geom: ObjectGeometry) -> bool:
+        """Labelled an articulated category, or one is among its runners-up and it is as
+        tall as :func:`~unimanip.perception.parts` wants a cabinet (with its drawer out
+        a cabinet looks like a basket until its handle is seen)."""
+        from unimanip.perception.lexicon import default_lexicon
+        from unimanip.perception.parts import MIN_CABINET_HEIGHT_M
+
+        lex = default_lexicon()
+
+        def articulated(name: str) -> bool:
+            return name in lex and lex.get(name).role == Role.ARTICULATED.value
+
+        if articulated(prop.label):
+            return True
+        return geom.extents_m[2] >= MIN_CABINET_HEIGHT_M and any(
+            articulated(n) for n in prop.attributes.get("category_scores", {}))
 
     @staticmethod
     def _round(prop: Proposal) -> bool:
@@ -225,6 +259,26 @@ class Perception:
             if overlap > best_overlap:
                 best, best_overlap = cand.mask, overlap
         return best if best_overlap >= 0.5 else None
+
+
+TOP_FACE_BAND_M = 0.008
+"""Points within this of an articulated object's top make its top face, metres."""
+
+
+def _top_face(obs: Observation, mask: np.ndarray, geom: ObjectGeometry) -> ObjectGeometry:
+    """The geometry of an articulated object's top face only (points within
+    :data:`TOP_FACE_BAND_M` of its top), from its support up.
+
+    A cabinet with its drawer pulled out is one cluster from above, carcass and drawer;
+    the drawer front stands a little lower than the carcass top. Keeping the node to the
+    carcass leaves the drawer's travel visible: the gap between the carcass face and
+    the handle is the drawer's opening (:mod:`unimanip.perception.parts`)."""
+    points, rgb = masked_points(obs, mask)
+    support = float(geom.centroid_m[2] - geom.extents_m[2] / 2)
+    keep = np.isfinite(points).all(axis=1) & (points[:, 2] >= geom.top_z_m - TOP_FACE_BAND_M)
+    if keep.sum() < 20:
+        return geom
+    return object_geometry(points[keep], rgb[keep], table_z_m=support)
 
 
 def _default_role(category: str) -> Role:
@@ -263,6 +317,11 @@ def _complete_round(obs: Observation, mask: np.ndarray, geom: ObjectGeometry,
                    aperture_m=2 * r)
 
 
+def _area(extents_m) -> float:
+    """Footprint area, square metres: how much of an object a cut-off view shows."""
+    return float(extents_m[0] * extents_m[1])
+
+
 def _span(extents_m) -> float:
     """Largest horizontal extent, metres."""
     return float(max(extents_m[0], extents_m[1]))
@@ -283,13 +342,16 @@ def _host(sosg: SOSG, geom: ObjectGeometry, colour):
     return None
 
 
-def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool):
+def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool,
+          colour: Optional[str] = None):
     """The present node that is probably the same object as ``geom``, or None.
 
     Near enough (centres within half the larger footprint, 3 cm at least) and of a
     similar size (the smaller footprint at least half the larger; any size for the same
-    category when either view is cut off): an orange lying in a plate is inside the
-    plate's footprint but is not the plate.
+    category when either view is cut off, or for the same colour when both are): an
+    orange lying in a plate is inside the plate's footprint but is not the plate, while
+    two cut-off pieces of one brown basket are one basket even when one piece, alone,
+    looks more like a loaf.
     """
     best, best_d = None, np.inf
     span = _span(geom.extents_m)
@@ -298,15 +360,58 @@ def _twin(sosg: SOSG, geom: ObjectGeometry, category: str, cut: bool):
         d = float(np.linalg.norm(n.position_m[:2] - geom.centroid_m[:2]))
         similar = min(span, other) >= 0.5 * max(span, other)
         reach = 0.5 * max(span, other)
-        if n.category == category and (cut or _cut(n)):
+        if n.category != category and not _colours_compatible(colour, n.physical.colour):
+            # A view does not change an object's colour much: a grey handle beside a cut-off
+            # beige cabinet is another object, however alike their sizes.
+            continue
+        same_colour_cut = bool(colour) and cut and _cut(n) and n.physical.colour == colour
+        if (n.category == category and (cut or _cut(n))) or same_colour_cut:
             # A cut-off view of the same kind of thing may show much less of it, and
             # its centre may lie anywhere within the object's footprint.
             similar = True
-            reach = 0.5 * max(float(np.hypot(*geom.extents_m[:2])),
-                              float(np.hypot(*n.kinematic.extents_m[:2])))
+            diagonals = (float(np.hypot(*geom.extents_m[:2])),
+                         float(np.hypot(*n.kinematic.extents_m[:2])))
+            # Two cut-off pieces of one thing may sit at opposite ends of it: they are
+            # one if their footprints could touch.
+            reach = 0.5 * (sum(diagonals) if same_colour_cut else max(diagonals))
         if d <= max(0.03, reach) and similar and d < best_d:
             best, best_d = n, d
     return best
+
+
+COMPATIBLE_COLOUR_SIMILARITY = 0.3
+"""Colour names at least this similar (the lexicon's confusion table: red/orange, blue/
+azure, ...) may be one object seen twice."""
+
+
+def _colours_compatible(a: Optional[str], b: Optional[str]) -> bool:
+    if not a or not b or a == b:
+        return True
+    from unimanip.perception.lexicon import default_lexicon
+
+    lex = default_lexicon()
+    if lex.normalise_colour(a) is None or lex.normalise_colour(b) is None:
+        return True   # a colour word the lexicon does not know: no evidence either way
+    return lex.colour_similarity(a, b) >= COMPATIBLE_COLOUR_SIMILARITY
+
+
+def _drop_pieces_inside(sosg: SOSG, whole) -> None:
+    """Remove cut-off views of ``whole`` it explains: present nodes last seen cut off, of
+    its category or a compatible colour, no larger than it, whose centre lies inside its
+    footprint (a bottle's end seen at the image border before the whole bottle was)."""
+    R = whole.pose[:3, :3]
+    half = whole.kinematic.extents_m[:2] / 2 + 0.01
+    for n in sosg.nodes():
+        if n.id == whole.id or not _cut(n) or _span(n.kinematic.extents_m) > _span(
+                whole.kinematic.extents_m):
+            continue
+        if n.category != whole.category and not (
+                n.physical.colour == whole.physical.colour and n.physical.colour):
+            continue
+        local = R[:, :2].T @ (n.position_m - whole.position_m)
+        if np.all(np.abs(local) <= half):
+            log.debug("%s (seen cut off) is part of %s", n.id, whole.id)
+            sosg.remove_node(n.id)
 
 
 def _cut(node) -> bool:

@@ -75,6 +75,13 @@ class ObjectGeometry:
     """Inlier points used."""
     mean_rgb: np.ndarray = field(default_factory=lambda: np.zeros(3))
     """(3,) mean colour of the masked pixels, 0-255."""
+    footprint_fill: float = float("nan")
+    """Convex-hull area of the footprint over its box's area: ~1 for a rectangular
+    outline, ~0.785 for a round or elliptical one; meaningful only for a view that saw
+    the object whole (:func:`unimanip.perception.geometry.footprint_fill`)."""
+    footprint_solidity: float = float("nan")
+    """Share of the footprint's convex hull its points cover: ~1 for solid things, about
+    half for a bar on posts (:func:`unimanip.perception.geometry.footprint_solidity`)."""
 
     @property
     def pose(self) -> np.ndarray:

@@ -154,14 +154,61 @@ LOOK_HEIGHT_M = 0.40
 """Camera height of a closer look (before a grasp or a place, to verify), metres."""
 
 
+def follow_held(ctx, source: str) -> None:
+    """Keep the held object's node where it hangs under the tcp now (its top
+    ``ctx.held_hang_m`` ... its centre half its height lower), so that a later look
+    matches it rather than a stale spot. Nothing for a held fixture (a handle): it does
+    not move with the hand."""
+    from unimanip.memory.sosg import Role
+
+    if not ctx.holding or ctx.holding not in ctx.sosg:
+        return
+    node = ctx.sosg.get(ctx.holding)
+    if node.role in (Role.ARTICULATED, Role.FIXTURE):
+        return
+    obs = ctx.body.state()
+    T = node.pose.copy()
+    T[:3, 3] = obs.base_T_tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m - node.kinematic.extents_m[2] / 2]
+    ctx.sosg.update_pose(node.id, T, obs.stamp_s, source=source)
+
+
+LOOK_CLEAR_Z_M = 0.18
+"""Below this tcp height (F_b z, metres) a look first rises straight up: the hand may be
+in a box or around a handle, where a joint-space move to the view would sweep the
+fingers through it."""
+
+
+def _hand_clear(ctx, label: str, speed_scale: float) -> bool:
+    """Rise straight up to :data:`LOOK_CLEAR_Z_M` if the tcp is lower; False (after
+    logging why) when that motion cannot be planned or does not arrive."""
+    T = ctx.body.state().base_T_tcp
+    if T[2, 3] >= LOOK_CLEAR_Z_M:
+        return True
+    up = T.copy()
+    up[2, 3] = LOOK_CLEAR_Z_M
+    try:
+        motion = ctx.planner.plan(ctx.body.state().joint_positions, up, speed_scale,
+                                  straight=True)
+    except PlanningError as exc:
+        ctx.log(f"no look at {label}: cannot rise first: {exc}")
+        return False
+    res = ctx.body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
+    if not res.reached:
+        ctx.log(f"look at {label}: rising first ended with {res.status.value} {res.message}")
+        return False
+    return True
+
+
 def look_down_at(ctx, point_m, speed_scale: Optional[float] = None,
                  what: str = "") -> Optional[Observation]:
     """Move the wrist camera above ``point_m`` (F_b; projected to the table) looking
     straight down, take one frame and keep it in ``ctx.frames``; None (after logging why)
     when the arm cannot look there or the move did not arrive. ``ctx`` is a ToolContext."""
     body = ctx.body
-    q = body.state().joint_positions
     label = what or str(np.round(np.asarray(point_m, dtype=float), 3).tolist())
+    if not _hand_clear(ctx, label, speed_scale or ctx.speed_scale):
+        return None
+    q = body.state().joint_positions
     try:
         view = look_at(ctx.kinematics, np.asarray(point_m, dtype=float) * [1, 1, 0], q,
                        height_m=LOOK_HEIGHT_M, tilt_rad=0.0, yaw_rad=0.0)

@@ -28,11 +28,11 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from unimanip.embodiment import Observation
 from unimanip.errors import PlanningError
 from unimanip.geometry import top_down
-from unimanip.memory.sosg import ROBOT_ID, Node, Relation
+from unimanip.memory.sosg import ROBOT_ID, Node, Part, Relation, Role
 from unimanip.motion.occupancy import ExclusionBox
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
-from unimanip.tools.motion_support import (box_corners, frames_seeing, in_view, look_down_at,
-                                           planning_failure, trajectory_failure,
+from unimanip.tools.motion_support import (box_corners, follow_held, frames_seeing, in_view,
+                                           look_down_at, planning_failure, trajectory_failure,
                                            yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
@@ -44,6 +44,18 @@ APERTURE_MARGIN_M = 0.03
 PLACE_DROP_M = 0.012
 """Gap between the held object's bottom and the surface it is released onto, metres."""
 HOLD_MIN_OPENING_M = 0.002
+PART_OPENING_M = 0.045
+"""Finger opening around a handle bar (a 2 cm bar, a 5 cm standoff behind it), metres."""
+PART_GRIP_DEPTH_M = 0.012
+"""How far below the top of a handle part (its frame) the fingertips reach, metres."""
+PART_APPROACH_M = 0.08
+"""A handle is approached straight down from this far above its grasp frame, metres."""
+PART_CLEARANCE_HALF_M = (0.07, 0.04, 0.05)
+"""Half sizes (along the part frame's x = the bar, y = the closing axis, z) of the space
+around a handle grasp that the open fingers take: depth points there are the handle
+itself, not obstacles. Along y it stops short of the drawer front behind the bar."""
+PART_SPEED_SCALE = 0.15
+"""Fraction of the joint speed limits for the last, straight approach to a handle."""
 """A gripper closed to less than this holds nothing, metres."""
 SHALLOW_CONTAINER_M = 0.04
 """Containers lower than this (plates) are placed onto their top, deeper ones into them."""
@@ -81,13 +93,14 @@ class MoveTo(Tool):
     name = "move_to"
     description = ("Objective-oriented motion: move the gripper to an object of the scene graph "
                    "along a collision-free path. With grasp=true, pick the object up "
-                   "(top-down grasp, lifted afterwards). With release=true, put the held "
-                   "object in/on/near the node and retreat.")
+                   "(top-down grasp, lifted afterwards); for a cabinet, grasp its drawer "
+                   "handle and stay there (then operate pulls or pushes it). With "
+                   "release=true, put the held object in/on/near the node and retreat.")
     Args = MoveToArgs
 
     def check(self, args: MoveToArgs, ctx: ToolContext) -> None:
         node = node_or_error(ctx, args.node, self.name)
-        if args.grasp:
+        if args.grasp and grasp_part(node) is None:
             width = args.aperture_m or node.kinematic.aperture_m
             if width <= 0 or width > ctx.body.spec.gripper_max_width_m:
                 raise ToolArgumentError(
@@ -100,6 +113,8 @@ class MoveTo(Tool):
     def run(self, args: MoveToArgs, ctx: ToolContext) -> ToolResult:
         node = node_or_error(ctx, args.node, self.name)
         try:
+            if args.grasp and grasp_part(node) is not None:
+                return self._grasp_part(args, node, ctx)
             if args.grasp:
                 return self._grasp(args, node, ctx)
             if args.release:
@@ -163,12 +178,66 @@ class MoveTo(Tool):
                               data, moved=True)
         # The object now travels with the gripper: keep its node where it hangs, so that a
         # later look matches it rather than a stale spot on the table.
-        obs_now = ctx.body.state()
-        held_T = node.pose.copy()
-        held_T[:3, 3] = obs_now.base_T_tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m
-                                                      - node.kinematic.extents_m[2] / 2]
-        ctx.sosg.update_pose(node.id, held_T, obs_now.stamp_s, source=self.name)
+        follow_held(ctx, self.name)
         return ToolResult(True, f"grasped {node.id}", data=data, moved=True)
+
+    def _grasp_part(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
+        """Grasp a fixture's handle part where perception put its grasp frame: from
+        :data:`PART_APPROACH_M` above, straight down with the fingers open around it,
+        close; no lift (the part is fixed to its body)."""
+        if ctx.holding:
+            return ToolResult(False, f"already holding {ctx.holding}; release it first",
+                              "holding_other")
+        res = rise(ctx)
+        if res is not None:
+            return res
+        part = grasp_part(node)
+        obs = look_down_at(ctx, part.pose[:3, 3], what=f"{node.id} {part.name}")
+        if obs is not None and ctx.refresh is not None:
+            ctx.refresh(obs)
+            if args.node not in ctx.sosg or not ctx.sosg.get(args.node).present:
+                return ToolResult(False, f"{args.node} was not seen again where it was expected",
+                                  "not_found", moved=True)
+            node = ctx.sosg.get(args.node)
+            part = grasp_part(node) or part
+        goal = part.pose.copy()
+        goal[:3, 3] += np.asarray(args.offset_m)
+        # As high as the fingertips still reach PART_GRIP_DEPTH_M down the part: the palm
+        # then stays above whatever the part is fixed to (a cabinet's front).
+        goal[2, 3] += ctx.body.spec.fingertip_past_tcp_m - PART_GRIP_DEPTH_M - args.lower_m
+        if args.yaw_rad is not None:
+            goal = top_down(goal[:3, 3], args.yaw_rad)
+        # The fingers close along the part frame's y; either heading of x grips the same.
+        flipped = goal.copy()
+        flipped[:3, :2] *= -1.0
+        above = [g.copy() for g in (goal, flipped)]
+        for g in above:
+            g[2, 3] += PART_APPROACH_M
+        opening = min(ctx.body.spec.gripper_max_width_m, args.aperture_m or PART_OPENING_M)
+        ctx.body.set_gripper(opening)
+        exclude = [ExclusionBox(goal, np.array(PART_CLEARANCE_HALF_M), drop_points=True,
+                                label=f"{node.id} {part.name}")]
+        views = ([obs] if obs is not None else []) + frames_seeing(ctx.frames, [goal[:3, 3]], k=2)
+        start, res = _first_that_plans(ctx, above, f"above the {part.name}", views, exclude,
+                                       ctx.speed_scale)
+        if res is not None:
+            return res
+        goal = goal if start is above[0] else flipped
+        res = _move(ctx, goal, f"down around the {part.name}", None, exclude,
+                    PART_SPEED_SCALE, straight=True)
+        if res is not None:
+            return res
+        closed = ctx.body.set_gripper(0.0, force_n=40.0)
+        ctx.log(f"close gripper on the {part.name} of {node.id}: opening "
+                f"{closed.opening_m * 1000:.1f} mm")
+        data = {"opening_closed_m": closed.opening_m, "grasp_T": goal.tolist(), "part": part.name}
+        if closed.opening_m < HOLD_MIN_OPENING_M:
+            return ToolResult(False, f"the gripper closed on nothing at the {part.name} of "
+                              f"{node.id}", "missed_grasp", data, moved=True)
+        ctx.holding = node.id
+        ctx.held_hang_m = 0.0
+        ctx.sosg.add_edge(ROBOT_ID, Relation.HOLDING, node.id, by=self.name)
+        return ToolResult(True, f"grasped the {part.name} of {node.id}", data=data, moved=True)
 
     def grasp_pose(self, node: Node, ctx: ToolContext, args: MoveToArgs) -> np.ndarray:
         """The tcp grasp pose (4x4, F_b): the node's affordance plus the repair offsets."""
@@ -312,11 +381,16 @@ class MoveTo(Tool):
     def _go_above(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
         p = node.position_m + np.asarray(args.offset_m)
         p[2] = max(TRANSIT_Z_M, p[2] + node.kinematic.extents_m[2] / 2 + 0.1)
-        yaw = args.yaw_rad if args.yaw_rad is not None else natural_yaw(p[:2], 0.0, math.pi)
+        # Over a container with something in hand, line the held thing (grasped across
+        # its narrow side: its long axis is the tcp's x) up with the container's long
+        # axis, ready to go down into a narrow opening.
+        along = node.kinematic.yaw_rad if ctx.holding and node.role is Role.CONTAINER else 0.0
+        yaw = args.yaw_rad if args.yaw_rad is not None else natural_yaw(p[:2], along, math.pi)
         goal = top_down(p, yaw)
         views = frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
         speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
         _, res = _first_that_plans(ctx, [goal], f"above {node.id}", views, (), speed)
+        follow_held(ctx, self.name)
         return res or ToolResult(True, f"above {node.id}", data={"goal_T": goal.tolist()},
                                  moved=True)
 
@@ -358,6 +432,15 @@ def _radius(node: Node) -> float:
 def _node_box(node: Node, margin_m: float) -> ExclusionBox:
     return ExclusionBox(node.pose, node.kinematic.extents_m / 2 + margin_m, drop_points=True,
                         label=node.id)
+
+
+def grasp_part(node: Node) -> Optional[Part]:
+    """The part a grasp of ``node`` takes hold of: a handle with a grasp frame, for a node
+    operated through its parts (a cabinet); None for everything picked up whole."""
+    if node.role is not Role.ARTICULATED:
+        return None
+    return next((p for p in node.parts if "handle" in p.name.lower() and p.pose is not None),
+                None)
 
 
 def _lost(ctx: ToolContext) -> None:

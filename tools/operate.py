@@ -26,7 +26,8 @@ from scipy.spatial.transform import Rotation
 
 from unimanip.errors import PlanningError
 from unimanip.tools.base import Tool, ToolContext, ToolResult
-from unimanip.tools.motion_support import planning_failure, trajectory_failure
+from unimanip.memory.sosg import ROBOT_ID, Relation
+from unimanip.tools.motion_support import follow_held, planning_failure, trajectory_failure
 
 MAX_TRANSLATION_M = 0.4
 MAX_ROTATION_RAD = math.pi
@@ -98,6 +99,7 @@ class Operate(Tool):
             except PlanningError as exc:
                 return ToolResult(False, str(exc), planning_failure(exc), data)
             res = body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
+            follow_held(ctx, self.name)
             ctx.log(f"operate {args.frame} t={list(args.t)} r={list(args.r)}: {res.status.value}")
             if not res.reached:
                 return ToolResult(False, f"operate stopped: {res.status.value} {res.message}",
@@ -106,6 +108,10 @@ class Operate(Tool):
             width = body.spec.gripper_max_width_m if args.gripper == "open" else 0.0
             g = body.set_gripper(width)
             data["opening_m"] = g.opening_m
-            if args.gripper == "open":
+            if args.gripper == "open" and ctx.holding:
+                # Let go: the node stays where it was let go (the verifier's look confirms
+                # or corrects it); the hand no longer carries it.
+                ctx.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
                 ctx.holding = None
+                ctx.held_hang_m = 0.0
         return ToolResult(True, "operated", data=data, moved=True)

@@ -197,26 +197,52 @@ def _pour_ops(obj: Node, ref: Node) -> list[Op]:
             Op(tool="operate", args={"frame": "ee", "r": [-2.0, 0.0, 0.0]}, why="tilt back")]
 
 
+PRESS_DEPTH_M = 0.0095
+"""How far below a button's top the fingertips press, metres: a push button's travel is
+about a centimetre."""
+DRAWER_PLAY_M = 0.006
+"""Extra push when closing a drawer, metres (see _operate_ops)."""
+DRAWER_STROKE_M = 0.12
+"""How far a drawer's handle is pulled to open it (pushed to close it when perception
+did not measure how far it is out), metres."""
+
+
 def _operate_ops(c, node: Node) -> list[Op]:
     """Press a button; open or close a drawer by its handle (the node's grasp pose)."""
     if c.kind == "press":
         top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
         # move_to without grasp stops with the tcp 0.2 m up (or 0.1 m over the top); the
-        # fingertips (2.5 cm past the tcp) then go 8 mm below the cap's top.
+        # closed fingers (one flat pad, 2.5 cm past the tcp) then go PRESS_DEPTH_M below
+        # the cap's top.
         above = max(0.20, top + 0.10)
-        dz = round(above - (top - 0.008 + 0.025), 3)
+        dz = round(above - (top - PRESS_DEPTH_M + 0.025), 3)
         return [Op(tool="move_to", args={"node": node.id}, why=f"above {node.id}"),
-                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -dz], "gripper": "close"},
+                Op(tool="operate", args={"gripper": "close"}, why="close the fingers into a pad"),
+                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -dz]},
                    why="press down"),
                 Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, dz]}, why="let it spring back")]
-    pull = -0.15 if c.kind == "open" else 0.15
     state = "open" if c.kind == "open" else "closed"
-    handle = next((p.name for p in node.parts if "handle" in p.name.lower()), None)
-    expect = [Expect(kind=ExpectKind.PART_STATE, subject=node.id, part=handle, state=state)] \
+    handle = next((p for p in node.parts if "handle" in p.name.lower()), None)
+    # Pull along the handle's opening direction when perception measured it (its grasp
+    # frame's y), else along -x: a cabinet facing the robot.
+    opening = np.array([-1.0, 0.0, 0.0]) if handle is None or handle.pose is None else \
+        np.asarray(handle.pose[:3, 1], dtype=float)
+    if c.kind == "open":
+        stroke = DRAWER_STROKE_M
+    elif handle is not None and handle.travel_m is not None:
+        # Push back as far as perception measured it out, and a little more for the
+        # bar's play between the force-limited pads; much more drives the hand into
+        # the cabinet's front.
+        stroke = -(handle.travel_m + DRAWER_PLAY_M)
+    else:
+        stroke = -DRAWER_STROKE_M
+    t = stroke * opening
+    expect = [Expect(kind=ExpectKind.PART_STATE, subject=node.id, part=handle.name, state=state)] \
         if handle else [Expect(kind=ExpectKind.POSE_REACHED)]
     return [Op(tool="move_to", args={"node": node.id, "grasp": True},
                why=f"grasp the handle of {node.id}"),
-            Op(tool="operate", args={"frame": "base", "t": [pull, 0.0, 0.0], "gripper": "open"},
+            Op(tool="operate", args={"frame": "base", "t": [round(float(v), 3) for v in t],
+                                     "gripper": "open"},
                expect=expect, why=f"{c.kind} {node.id}")]
 
 

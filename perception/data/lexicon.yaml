@@ -9,7 +9,8 @@
 # Fields of a category:
 #   roles        what the robot can do with it, first = primary:
 #                manipulatable (grasped and moved) | container (things go in it) |
-#                support (things are put on it)
+#                support (things are put on it) | articulated (operated through its
+#                parts: a cabinet's drawer) | fixture (operated in place: a button)
 #   shapes       the shape classes the point cloud may show, most typical first
 #                (a key of `shapes` below)
 #   size_m       generous real-world ranges [min, max], metres, of
@@ -31,6 +32,12 @@
 #   description  one short sentence about what it is and looks like; it is embedded
 #                by the sentence embedder to map nouns the lexicon does not list
 #   context      optional short phrases embedded with it (what kind of thing, its use)
+#   footprint    optional: round | rectangular, its outline seen from above when that
+#                is what tells it from a look-alike (a bowl from a bin: both are open on
+#                top). Measured as the convex-hull area of the outline over its box's
+#                area (a disc 0.785, a rectangle 1; seen whole 0.80-0.83 for bowls and
+#                plates, 0.98-1.0 for bins) and used only from views that saw the
+#                object whole; a mismatch scales the fit by 0.35.
 #
 # The synonym lists hold only the obvious forms (a spelling, the full name of the sense
 # meant); spelling variants (hyphens, spaces), regular plurals and compounds whose last
@@ -133,18 +140,22 @@ embedding:
   wordnet_depth: 6             # hypernym levels searched above a sense of the noun
   wordnet_anchor_margin: 0.12  # a category's anchors: senses of its name this near the best
   wordnet_gloss_weight: 0.35   # weight of the noun's WordNet definition in its similarities
-  # Known things that are no category here: the 80 COCO object classes less the five
-  # this lexicon has (apple, banana, bowl, carrot, orange). A noun nearer one of these
+  # Known things that are no category here: the 80 COCO object classes less the six
+  # this lexicon has (apple, banana, bowl, carrot, orange, bottle). A noun nearer one of these
   # than any category ("laptop", "airplane", "cup") names something we cannot handle.
   background: [
     person, bicycle, car, motorcycle, airplane, bus, train, truck, boat, traffic light,
     fire hydrant, stop sign, parking meter, bench, bird, cat, dog, horse, sheep, cow,
     elephant, bear, zebra, giraffe, backpack, umbrella, handbag, tie, suitcase, frisbee,
     skis, snowboard, sports ball, kite, baseball bat, baseball glove, skateboard,
-    surfboard, tennis racket, bottle, wine glass, cup, fork, knife, spoon, sandwich,
+    surfboard, tennis racket, wine glass, cup, fork, knife, spoon, sandwich,
     broccoli, hot dog, pizza, donut, cake, chair, couch, potted plant, bed, dining table,
     toilet, tv, laptop, mouse, remote, keyboard, cell phone, microwave, oven, toaster,
-    sink, refrigerator, book, clock, vase, scissors, teddy bear, hair drier, toothbrush]
+    sink, refrigerator, book, clock, vase, scissors, teddy bear, hair drier, toothbrush,
+    # and general kinds of things that are none of the categories (the COCO list names
+    # few tools and gadgets): a noun nearer these is not something we handle
+    hand tool, electronic device, kitchen appliance, office supplies, stationery, furniture,
+    clothing]
 
 categories:
   # ---------------------------------------------------------------- fruit, vegetables
@@ -313,6 +324,7 @@ categories:
     shapes: [box]
     size_m: {length: [0.015, 0.10], width: [0.015, 0.10], height: [0.015, 0.10],
              aspect: [1.0, 1.3]}
+    footprint: rectangular
     colours: [any]
     material: wood
     synonyms: []
@@ -328,6 +340,7 @@ categories:
     shapes: [flat_disc]
     size_m: {length: [0.10, 0.35], width: [0.10, 0.35], height: [0.008, 0.05],
              aspect: [1.0, 1.5]}
+    footprint: round
     colours: [any]
     material: plastic
     synonyms: []
@@ -341,6 +354,7 @@ categories:
     shapes: [open_top_concave]
     size_m: {length: [0.08, 0.32], width: [0.08, 0.32], height: [0.035, 0.16],
              aspect: [1.0, 1.3]}
+    footprint: round
     colours: [any]
     material: plastic
     synonyms: []
@@ -351,7 +365,7 @@ categories:
       - a piece of crockery for serving soup
   basket:
     roles: [container]
-    shapes: [open_top_concave, box]
+    shapes: [open_top_concave, box, elongated]   # elongated: a strip of it at the image edge
     size_m: {length: [0.14, 0.60], width: [0.10, 0.45], height: [0.05, 0.40],
              aspect: [1.0, 2.2]}
     colours: [brown, beige]
@@ -363,3 +377,126 @@ categories:
     context:
       - a container for storing or carrying things
       - a woven container
+  bin:
+    # Open on top; full to the rim it shows a flat top, a narrow one an elongated one.
+    roles: [container]
+    shapes: [open_top_concave, box, elongated]
+    size_m: {length: [0.12, 0.60], width: [0.06, 0.45], height: [0.04, 0.60],
+             aspect: [1.0, 3.5]}
+    footprint: rectangular
+    colours: [any]
+    material: plastic
+    synonyms: [box]
+    plurals: [bins]
+    description: an open-top rectangular plastic bin or box with straight walls
+    context:
+      - a container for trash, recycling or storage
+      - a box without a lid
+
+  # ---------------------------------------------------------------- household things
+  bottle:
+    # Lying down it is long and round in section; standing, a tall narrow cylinder
+    # whose open mouth reads as an open top from above.
+    roles: [manipulatable]
+    shapes: [elongated, open_top_concave]
+    size_m: {length: [0.035, 0.32], width: [0.03, 0.10], height: [0.03, 0.32],
+             aspect: [1.0, 6.0]}
+    colours: [azure, white, grey]
+    other_colours: [any]
+    material: plastic
+    synonyms: [plastic bottle, water bottle]
+    plurals: [bottles]
+    description: a plastic bottle for water or drinks with a narrow neck
+    context:
+      - a container for liquids that you drink from
+  battery:
+    roles: [manipulatable]
+    shapes: [box, elongated]
+    size_m: {length: [0.03, 0.075], width: [0.013, 0.035], height: [0.013, 0.035],
+             aspect: [1.4, 5.0]}
+    colours: [any]
+    material: plastic
+    synonyms: []
+    plurals: [batteries]
+    description: a small electric battery cell with a plus and a minus terminal
+    context:
+      - a cell that stores electric charge
+      - hazardous waste that is recycled separately
+
+  # ---------------------------------------------------------------- breads
+  # Toy breads are told apart by size, like the small fruit: a roll is small and
+  # roundish, a loaf long, a bun or a slice of bread in between (toy sizes +-10 %;
+  # edit them for real bread).
+  bread:
+    roles: [manipulatable]
+    shapes: [sphere, elongated, box]
+    size_m: {length: [0.082, 0.11], width: [0.045, 0.075], height: [0.02, 0.06],
+             aspect: [1.45, 2.0]}
+    colours: [brown, beige]
+    other_colours: [orange, yellow, white]
+    material: organic
+    synonyms: [bun]
+    plurals: [breads, buns]
+    description: a piece of baked bread, a bun or a slice of bread
+    context:
+      - a baked food made from flour dough
+  bread roll:
+    roles: [manipulatable]
+    shapes: [sphere, elongated]
+    size_m: {length: [0.055, 0.082], width: [0.04, 0.065], height: [0.03, 0.06],
+             aspect: [1.0, 1.6]}
+    colours: [beige, brown]
+    other_colours: [orange, yellow, white]
+    material: organic
+    synonyms: [roll, dinner roll]
+    plurals: [bread rolls, rolls]
+    description: a small round bread roll baked for one person
+    context:
+      - a small piece of baked bread
+  loaf:
+    roles: [manipulatable]
+    shapes: [elongated, box]
+    size_m: {length: [0.11, 0.16], width: [0.045, 0.07], height: [0.04, 0.07],
+             aspect: [1.9, 3.2]}
+    colours: [brown, beige]
+    other_colours: [orange, yellow, white]
+    material: organic
+    synonyms: [loaf of bread]
+    plurals: [loaves]
+    description: a loaf of bread from the bakery, baked in one long piece
+    context:
+      - a large baked bread shaped in one piece
+
+  # ---------------------------------------------------------------- fixtures
+  # Operated in place, never carried. Their parts (a cabinet's drawer handle, a button's
+  # cap) and the parts' states are found by unimanip.perception.parts from the layout
+  # of what is seen around them.
+  cabinet:
+    roles: [articulated]
+    shapes: [box, elongated, open_top_concave]   # open_top: the drawer pulled out
+    size_m: {length: [0.18, 0.9], width: [0.10, 0.9], height: [0.10, 0.9],
+             aspect: [1.0, 4.0]}
+    footprint: rectangular
+    colours: [beige, white, grey]
+    other_colours: [any]
+    material: wood
+    synonyms: [drawer, chest of drawers]
+    plurals: [cabinets, drawers]
+    description: a cabinet with a drawer that slides out when pulled by its handle
+    context:
+      - household furniture with drawers
+  button:
+    # Seen from above: a small round cap with a flat top, standing a little out of
+    # its housing.
+    roles: [fixture]
+    shapes: [flat_disc, box]
+    size_m: {length: [0.015, 0.07], width: [0.015, 0.07], height: [0.004, 0.06],
+             aspect: [1.0, 1.2]}
+    footprint: round
+    colours: [any]
+    material: plastic
+    synonyms: [push button]
+    plurals: [buttons]
+    description: a round push button that is pressed down to turn something on
+    context:
+      - a control that clicks when pushed

@@ -164,8 +164,10 @@ def _drawer(sc: Scene, key: str, y: float, state: str) -> str:
     pulled = PULL_M if state == "open" else 0.0
     hx, hz = 0.41 - pulled, 0.10
     hy = -y if sc.mirror else y
+    # The handle's frame as perception gives it (unimanip.perception.parts): +y is the
+    # opening direction, here -x (the drawer faces the robot).
     handle = Part("handle", function="pull along -x to open the drawer, push along +x to "
-                  "close it", state=state, pose=top_down([hx, hy, hz]))
+                  "close it", state=state, pose=top_down([hx, hy, hz], -math.pi / 2))
     return sc.add(key, "drawer", (0.58 - pulled, y), [0.30, 0.24, 0.16], "white", "box",
                   role="articulated", articulated=True, aperture=0.02, material="wood",
                   parts=[handle], grasp_xyz=(hx, y, hz))

@@ -119,8 +119,9 @@ positives:
   # basket
   hamper: basket
   hampers: basket
-  crate: basket
-  bin: basket
+  # crate: a rugged box (WordNet) -- since the lexicon has a bin (box) category, that
+  # is where it belongs; 'bin' itself became a category word and left this list.
+  crate: bin
   wicker basket: basket
   fruit basket: basket
   laundry basket: basket
@@ -161,14 +162,44 @@ positives:
   cereal bowls: bowl
   basins: bowl
   shopping basket: basket
-  crates: basket
-  bins: basket
-  storage bin: basket
+  crates: bin
   wicker hamper: basket
 
 # Specialist words: cultivar names, regional or foreign words, rarer crockery. The
 # embedder knows few of them; reported, not held to 90 %.
+
+  # ---- third list: the long-horizon categories (bin, bottle, battery, breads), written
+  # before the categories were first measured; nothing was tuned on it
+  flask: bottle
+  canteen: bottle
+  soda bottle: bottle
+  power cell: battery
+  aa battery: battery
+  toast: bread
+  baguette: bread
+  flatbread: bread
+  bagel: bread roll
+  kaiser roll: bread roll
+  tin loaf: loaf
+  storage box: bin
+  wastebasket: bin
+  cupboard: cabinet
+  dresser: cabinet
+  nightstand: cabinet
+  doorbell: button
+  pushbutton: button
+  switch: button
+
 rare:
+  bureau: cabinet
+  credenza: cabinet
+  buzzer: button
+  vial: bottle
+  carafe: bottle
+  accumulator: battery
+  pita: bread
+  bap: bread roll
+  bloomer: loaf
   golden delicious: apple
   pippin: apple
   braeburn: apple
@@ -196,10 +227,12 @@ negatives: [helicopter, laptop, shoe, car, chair, dog, hammer, book, phone, guit
             clock, backpack, candle,
             # second held-out list
             spaceship, bus, horse, hat, glove, jacket, pen, ruler, screwdriver, drill,
-            headphones, camera, watch, ring, sponge, towel, plant, flower, key, bottle cap]
+            headphones, camera, watch, ring, sponge, towel, plant, flower, key, bottle cap,
+            # third list
+            stapler, kettle, padlock, mirror]
 
 # Other fruit, vegetables and kitchen things that look or sound like a category but are
 # not one. The embedder maps most of them onto the nearest category (a pear is an
 # apple to it); listed to document that, not asserted.
 hard_negatives: [lemon, lime, peach, pear, potato, onion, watermelon, pineapple, zucchini,
-                 courgette, kumquat, cup, mug, fork, knife, table, tray, bottle, spoon]
+                 courgette, kumquat, cup, mug, fork, knife, table, tray, spoon, jar, can, cake]
