@@ -217,3 +217,49 @@ def test_table_plane_refuses_points_without_a_horizontal_plane():
         fit_table_plane(wall)
     with pytest.raises(ValueError):
         fit_table_plane(np.zeros((2, 3)))
+
+
+# --------------------------------------------------------------------------- outlines
+
+
+def _grid(xmin, xmax, ymin, ymax, step=0.002):
+    xs, ys = np.meshgrid(np.arange(xmin, xmax + 1e-9, step), np.arange(ymin, ymax + 1e-9, step))
+    return np.column_stack([xs.ravel(), ys.ravel()])
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.4, 1.2])
+def test_footprint_fill_tells_a_rectangle_from_a_disc(yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    R = np.array([[c, -s], [s, c]])
+    rect = _grid(-0.10, 0.10, -0.06, 0.06)
+    rect_edge = rect[(np.abs(rect[:, 0]) > 0.099) | (np.abs(rect[:, 1]) > 0.059)]
+    disc = _grid(-0.08, 0.08, -0.08, 0.08)
+    disc_edge = disc[np.abs(np.hypot(*disc.T) - 0.079) < 0.001]
+    disc = disc[np.hypot(*disc.T) <= 0.08]
+    # as segmentation passes it: the mask's outline gives the footprint's extent
+    for xy, edge, lo, hi in ((rect, rect_edge, 0.97, 1.0001), (disc, disc_edge, 0.75, 0.83)):
+        P, O = (np.column_stack([a @ R.T + [0.4, 0.1], np.full(len(a), 0.05)]) for a in (xy, edge))
+        g = object_geometry(P, outline_m=O)
+        assert lo <= g.footprint_fill <= hi, (g.footprint_fill, lo, hi)
+
+
+def test_footprint_solidity_of_a_bar_on_posts_and_of_a_solid_block():
+    bar = _grid(0.38, 0.40, -0.05, 0.05)                 # 2 cm x 10 cm bar
+    posts = np.vstack([_grid(0.40, 0.45, -0.05, -0.038), _grid(0.40, 0.45, 0.038, 0.05)])
+    handle = np.vstack([bar, posts])
+    block = _grid(0.38, 0.45, -0.05, 0.05)
+    for xy, lo, hi in ((handle, 0.35, 0.6), (block, 0.9, 1.0)):
+        P = np.column_stack([xy, np.full(len(xy), 0.07)])
+        assert lo <= object_geometry(P).footprint_solidity <= hi
+
+
+def test_table_plane_is_the_lowest_big_plane_not_a_top_filling_the_view():
+    rng = np.random.default_rng(3)
+    table = np.column_stack([rng.uniform(0.2, 0.6, 1500), rng.uniform(-0.2, 0.2, 1500),
+                             rng.normal(0.0, 0.001, 1500)])
+    top = np.column_stack([rng.uniform(0.3, 0.6, 4000), rng.uniform(-0.15, 0.15, 4000),
+                           rng.normal(0.13, 0.001, 4000)])   # a cabinet top, most of the view
+    plane = fit_table_plane(np.vstack([table, top]))
+    assert abs(plane.offset_m) < 0.003 and plane.normal[2] > 0.99
+    # without the table in view the top is all there is
+    assert abs(fit_table_plane(top).offset_m - 0.13) < 0.003

@@ -393,3 +393,22 @@ def test_malformed_wordnet_settings_are_reported(raw, key, value, message):
     data["embedding"][key] = value
     with pytest.raises(LexiconError, match=message):
         Lexicon.from_dict(data)
+
+
+def test_the_outline_tells_an_open_bin_from_a_bowl_only_when_seen_whole(lex):
+    cues = ("open_top_concave", (0.20, 0.16, 0.07), "blue")
+    rect = lex.rank_categories(*cues, footprint_fill=0.99)
+    round_ = lex.rank_categories(*cues, footprint_fill=0.81)
+    assert rect[0][0] == "bin" and round_[0][0] == "bowl"
+    # a cut-off view (no fill) is neutral: the outline factor is 1 for both
+    assert lex.category_likelihood("bin", *cues) == pytest.approx(
+        lex.category_likelihood("bin", *cues, footprint_fill=0.99))
+    assert lex.category_likelihood("bowl", *cues, footprint_fill=0.99) == pytest.approx(
+        0.35 * lex.category_likelihood("bowl", *cues))
+
+
+def test_a_malformed_footprint_is_reported():
+    data = yaml.safe_load(DEFAULT_LEXICON_PATH.read_text())
+    data["categories"]["bowl"]["footprint"] = "oval"
+    with pytest.raises(LexiconError, match="bowl.*footprint.*round, rectangular"):
+        Lexicon.from_dict(data)
