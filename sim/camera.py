@@ -44,6 +44,7 @@ __all__ = [
     "linearize_depth",
     "backproject",
     "look_at",
+    "hand_eye_error",
 ]
 
 log = logging.getLogger(__name__)
@@ -424,6 +425,33 @@ def look_at(eye: Sequence[float], target: Sequence[float],
     y = np.cross(z, x)  # completes a right-handed frame; points "down" w.r.t. up
     T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye_v
+    return T
+
+
+def hand_eye_error(rng: np.random.Generator, translation_m: float = 0.0,
+                   rotation_rad: float = 0.0) -> np.ndarray:
+    """A random hand-eye calibration error ``nominal_T_true`` (4x4, optical frame).
+
+    The translation is ``translation_m`` long in a direction uniform on the sphere; the
+    rotation turns ``rotation_rad`` about an axis uniform on the sphere. The true camera
+    pose is ``world_T_nominal @ nominal_T_true``. Both directions are always drawn (two
+    3-vectors from ``rng``), so one seed gives the same directions at any size; with
+    both sizes 0 the result is exactly the identity.
+    """
+    if not (np.isfinite(translation_m) and translation_m >= 0
+            and np.isfinite(rotation_rad) and rotation_rad >= 0):
+        raise ConfigError(f"calibration error sizes must be finite and >= 0, got "
+                          f"{translation_m} m and {rotation_rad} rad")
+    direction = rng.standard_normal(3)
+    axis = rng.standard_normal(3)
+    T = np.eye(4)
+    if translation_m == 0 and rotation_rad == 0:
+        return T
+    T[:3, 3] = translation_m * direction / np.linalg.norm(direction)
+    k = axis / np.linalg.norm(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    # Rodrigues: R = I + sin(a) K + (1 - cos(a)) K^2.
+    T[:3, :3] = np.eye(3) + np.sin(rotation_rad) * K + (1.0 - np.cos(rotation_rad)) * (K @ K)
     return T
 
 

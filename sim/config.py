@@ -41,6 +41,22 @@ class SimConfig(BaseModel):
     """Joint error under which a trajectory's last point counts as reached, radians."""
     settle_timeout_s: float = Field(1.5, gt=0.0)
     """Time allowed after a trajectory's last stamp to reach its end, seconds."""
+    calibration_error_m: float = Field(0.0, ge=0.0, le=0.1)
+    """Hand-eye calibration error of the wrist camera, translation part, metres.
+
+    Drawn once per episode from the world's seed: a random direction of this length, in
+    the camera's optical frame. The camera really sits at nominal ⊕ error (images are
+    rendered from there) while the robot reports the nominal pose of its URDF, so what
+    perception back-projects lands about this far from where it is. 0 = perfect."""
+    calibration_error_rad: float = Field(0.0, ge=0.0, le=0.2)
+    """Rotation part of the hand-eye calibration error, radians: a rotation of this angle
+    about a random axis, drawn with the translation part (a point at depth z then moves
+    about z × angle more). 0 = none."""
+    friction_spread: float = Field(0.0, ge=0.0, lt=1.0)
+    """Relative spread of the objects' lateral friction (dimensionless): each movable
+    object's coefficient is multiplied by a seeded factor uniform in [1 - s, 1 + s]
+    (never below ``unimanip.sim.world.MIN_LATERAL_FRICTION``). The table, the gripper
+    pads and fixtures (drawers, buttons) keep theirs. 0 = the library's values."""
     faults: tuple[FaultSpec, ...] = ()
     """Injected faults for testing failure recovery (``unimanip.sim.faults``): FaultSpecs
     or their text form, e.g. ``"grasp_slip,depth_noise_burst:frames=3"``; none by default."""

@@ -3,6 +3,11 @@
 This is everything the agent side gets from the simulator: wrist RGB-D frames with
 intrinsics and pose, proprioception, trajectory execution with contact and limit
 reports, and the gripper. It never hands out object poses, ids or segmentation.
+
+The camera pose it reports is the nominal one (the URDF's camera frame at the current
+joints); frames are rendered from the true one, which differs by the episode's
+hand-eye calibration error (``SimConfig.calibration_error_m`` / ``_rad``), as on a
+real robot.
 """
 
 from __future__ import annotations
@@ -50,9 +55,12 @@ class SimEmbodiment(EmbodimentBase):
     def observe(self) -> Observation:
         w = self.world
         base_T_world = invert(w.world_T_base())
-        world_T_cam = w.link_pose(w.camera_link)
+        # The image comes from where the camera really is (nominal ⊕ calibration error);
+        # the pose reported with it is the nominal one, all a real robot knows.
+        world_T_true_cam = w.camera_pose()
+        world_T_cam = w.reported_camera_pose()
         # Fault hook (perception_miss, depth_noise_burst); a plain render without faults.
-        frame = w.faults.render(lambda: self.camera.render(world_T_cam, rng=self._noise_rng))
+        frame = w.faults.render(lambda: self.camera.render(world_T_true_cam, rng=self._noise_rng))
         self.last_segmentation = frame.segmentation
         return Observation(
             rgb=frame.rgb,

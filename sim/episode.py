@@ -12,6 +12,7 @@ from unimanip.sim.embodiment import SimEmbodiment
 from unimanip.sim.judge import JudgeResult, judge
 from unimanip.sim.oracle import MultiPlaceOracle, PickPlaceOracle
 from unimanip.sim.oracle_articulated import ButtonOracle, DrawerOracle
+from unimanip.sim.oracle_pour import PourOracle
 from unimanip.sim.render import VideoRecorder
 from unimanip.sim.scene import Scene, TaskFamily
 from unimanip.sim.world import SimWorld
@@ -44,7 +45,7 @@ ORACLES = {
     TaskFamily.PUT_IN: PickPlaceOracle, TaskFamily.PUT_ON: PickPlaceOracle,
     TaskFamily.MOVE_TO: PickPlaceOracle, TaskFamily.MULTI_PLACE: MultiPlaceOracle,
     TaskFamily.OPEN_DRAWER: DrawerOracle, TaskFamily.CLOSE_DRAWER: DrawerOracle,
-    TaskFamily.PRESS_BUTTON: ButtonOracle,
+    TaskFamily.PRESS_BUTTON: ButtonOracle, TaskFamily.POUR: PourOracle,
 }
 """The scripted solution of each task family."""
 

@@ -12,11 +12,17 @@ it finishes, and calls ``on_progress`` after each one.
 
 Seeds: trial ``i`` of every task uses seed ``spec.seed + i``, the same for every variant
 and agent (paired comparisons). The standard perturbations (:func:`perturbations`):
-the D435 depth-noise model (on), and a seeded *fault mix* (:data:`STANDARD_FAULT_MIX`)
-drawn per (task, seed), so V1/V2/V3 meet the same faults. The oracle runs without the
-fault mix: it has no recovery, and it bounds what the physics allows. Calibration error
-and friction spread are applied when ``SimConfig`` has knobs for them
-(:data:`PERTURBATION_KNOBS`); until then the summary says they were not applied.
+the D435 depth-noise model (on), a small hand-eye calibration error of the wrist camera
+(5 mm in a seeded direction: images come from the true pose, the robot reports the
+nominal one), a seeded friction spread (each movable object's lateral friction × a
+factor in [0.8, 1.2]) -- both :data:`PERTURBATION_KNOBS`, drawn from the episode seed,
+so every variant and agent meets the same ones -- and a seeded *fault mix*
+(:data:`STANDARD_FAULT_MIX`) drawn per (task, seed), so V1/V2/V3 meet the same faults.
+The oracle runs without the fault mix (it has no recovery, and it bounds what the
+physics allows) and without the calibration error (it reads ground truth and never
+uses the camera pose); the friction spread is physics and applies to it too.
+``EvalSpec.perturb=False`` turns calibration error and friction spread off (depth noise
+and the fault mode stay as given); ``--faults none`` turns off only the faults.
 """
 
 from __future__ import annotations
@@ -113,6 +119,9 @@ class EvalSpec:
     episode_dirs: bool = False
     """Write each episode's folder (trace.json, pictures) under ``episodes/``."""
     record_video: bool = False
+    perturb: bool = True
+    """Apply :data:`PERTURBATION_KNOBS` (calibration error, friction spread); False for
+    tests and ablations. Depth noise and the fault mode do not depend on it."""
 
     def validate(self) -> None:
         if self.trials < 1:
@@ -155,6 +164,8 @@ def config_fingerprint(spec: EvalSpec) -> str:
     data = {"brain": spec.brain, "brain_kwargs": spec.brain_kwargs, "perception": spec.perception,
             "size": list(spec.size), "faults": spec.faults, "memory": spec.use_memory,
             "robot": spec.robot, "v": RECORD_VERSION}
+    if spec.perturb:  # absent when off, so unperturbed results keep their old keys
+        data["perturbations"] = {name: value for name, value in PERTURBATION_KNOBS.values()}
     return hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
 
 
@@ -203,7 +214,7 @@ def build_jobs(spec: EvalSpec) -> tuple[list[dict[str, Any]], list[str]]:
                             "size": list(spec.size), "robot": spec.robot,
                             "use_memory": spec.use_memory, "memory_dir": spec.memory_dir,
                             "episode_dirs": spec.episode_dirs, "record_video": spec.record_video,
-                            "config": fp,
+                            "perturb": bool(spec.perturb), "config": fp,
                         })
     if len(missing) == len(spec.suites):
         raise MissingSuiteError(_missing_text(missing))
@@ -221,31 +232,53 @@ def _missing_text(missing: Sequence[str]) -> str:
 # -- perturbations --------------------------------------------------------------------------
 
 
+ORACLE_SKIPS: frozenset[str] = frozenset({"calibration_error"})
+"""Perturbations the oracle runs without: it reads ground truth and never uses the
+camera pose, so a calibration error could not touch it (left out so its config says so)."""
+
+
 def sim_config_for(job: dict[str, Any]):
-    """The SimConfig of one job: its image size, depth noise, faults and the perturbation
-    knobs SimConfig has."""
+    """The SimConfig of one job: its image size, depth noise, faults and, unless the job
+    says ``perturb: False``, the perturbation knobs (the oracle without calibration)."""
     from unimanip.sim.config import SimConfig
 
     w, h = job["size"]
     update: dict[str, Any] = {"wrist_width": int(w), "wrist_height": int(h), "depth_noise": True}
     fields = SimConfig.model_fields
-    for name, value in PERTURBATION_KNOBS.values():
-        if name in fields:
-            update[name] = value
+    if job.get("perturb", True):
+        for what, (name, value) in PERTURBATION_KNOBS.items():
+            if name in fields and not (job.get("agent") == "oracle" and what in ORACLE_SKIPS):
+                update[name] = value
     if job.get("faults"):
         update["faults"] = job["faults"]
     return SimConfig(**update)
 
 
-def perturbations(faults: str = "standard") -> dict[str, Any]:
-    """Which of the suite's standard perturbations this build applies, for the summary."""
+_PERTURBATION_TEXT = {
+    "calibration_error": "wrist camera hand-eye error, {value} m in a seeded direction "
+                         "(images from the true pose, the nominal pose reported; oracle: none)",
+    "friction_spread": "each movable object's lateral friction x U[1 - {value}, 1 + {value}], "
+                       "seeded (table, pads, fixtures unchanged; oracle too)",
+}
+
+
+def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, Any]:
+    """Which of the suite's standard perturbations this build applies, for the summary.
+
+    One text per perturbation: ``SimConfig.<field>=<value>: what it does``, or ``off
+    (...)`` / ``not applied (...)`` (the CLI lists the latter as not applied)."""
     from unimanip.sim.config import SimConfig
 
     fields = SimConfig.model_fields
     out: dict[str, Any] = {"depth_noise": "D435 model (SimConfig.depth_noise=True)"}
     for what, (name, value) in PERTURBATION_KNOBS.items():
-        out[what] = (f"{name}={value}" if name in fields
-                     else f"not applied (SimConfig has no '{name}' knob yet)")
+        if name not in fields:
+            out[what] = f"not applied (SimConfig has no '{name}' knob yet)"
+        elif not perturb:
+            out[what] = f"off (EvalSpec.perturb=False; SimConfig.{name}=0)"
+        else:
+            out[what] = f"SimConfig.{name}={value}: " + _PERTURBATION_TEXT.get(
+                what, "").format(value=value)
     if faults == "standard":
         out["faults"] = "standard mix: " + ", ".join(
             f"{t or 'none'} {p:.0%}" for t, p in STANDARD_FAULT_MIX) + " (oracle: none)"

@@ -18,6 +18,9 @@ form, e.g. ``"grasp_slip,depth_noise_burst:frames=3"``):
     The first time the gripper is commanded to close near the target, the target is
     moved, before the fingers move, by a seeded ``min_shift_m .. max_shift_m`` in a
     seeded direction to a free, reachable table spot outside the fingers.
+Neither grasp_slip nor target_displaced applies when the task's target is a fixed
+fixture (a cabinet, a button): the world logs them as skipped.
+
 ``depth_noise_burst``
     A window of ``frames`` consecutive observations, starting a seeded 0 ..
     ``start_within - 1`` frames after the first gripper command, gets heavy depth
@@ -60,6 +63,9 @@ log = logging.getLogger(__name__)
 FAULT_KINDS: tuple[str, ...] = ("grasp_slip", "target_displaced", "depth_noise_burst",
                                 "perception_miss")
 """Every fault kind, in the order the text form lists them."""
+
+MOVING_FAULTS: tuple[str, ...] = ("grasp_slip", "target_displaced")
+"""The faults that move the target; they skip a fixed fixture."""
 
 FAULT_DEFAULTS: dict[str, dict[str, float | int]] = {
     "grasp_slip": {
@@ -240,6 +246,13 @@ class FaultInjector:
         # Parsed again: ``SimConfig.model_copy(update=...)`` skips the config's validator.
         self.faults: dict[str, FaultSpec] = {f.kind: f for f in parse_faults(faults)}
         base = int(rng.integers(2**62))
+        # A fixed fixture (a cabinet, a button) can neither slip from the fingers nor be
+        # nudged across the table: those faults do not apply to it (logged, not injected).
+        target_spec = getattr(world.objects.get(world.scene.task.target), "spec", None)
+        if target_spec is not None and target_spec.role == "fixture":
+            for kind in MOVING_FAULTS:
+                if self.faults.pop(kind, None) is not None:
+                    self._log(kind, skipped=f"{world.scene.task.target} is a fixed fixture")
         # One stream per kind: adding a fault does not change another's draws.
         self.rng = {k: np.random.default_rng([base, zlib.crc32(k.encode())]) for k in self.faults}
         self.frames_observed = 0

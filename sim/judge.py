@@ -75,6 +75,8 @@ def judge(world: SimWorld) -> JudgeResult:
         return _judge_multi_place(world)
     if family in (TaskFamily.OPEN_DRAWER, TaskFamily.CLOSE_DRAWER, TaskFamily.PRESS_BUTTON):
         return _judge_fixture(world)
+    if family is TaskFamily.POUR:
+        return _judge_pour(world)
     return _judge_single(world)
 
 
@@ -174,7 +176,8 @@ def _judge_multi_place(world: SimWorld) -> JudgeResult:
     Checks are named per goal, e.g. ``plastic_bottle_in_blue_bin`` (inside the
     footprint and resting on the floor) or ``bread_on_plate``; ``target_grasped`` is
     true when any goal's target was held (partial success), and ``measures`` counts the
-    goals met.
+    goals met. A ring put on a container with poles (a peg board) must be threaded on
+    one of them (:func:`_threaded`); anything else put on it rests on its plate.
     """
     scene = world.scene
     goals = scene.task.goals
@@ -183,7 +186,11 @@ def _judge_multi_place(world: SimWorld) -> JudgeResult:
     done = 0
     for g in goals:
         cont = world.objects[g.container]
-        if g.relation == "on" and not cont.spec.is_container:
+        if _poles(cont.spec) and world.objects[g.target].spec.shape == "ring":
+            m = {}
+            ok = _threaded(world, g.target, g.container, m)
+            measures[f"{g.target}_offset_from_pole_axis_m"] = m["offset_from_pole_axis_m"]
+        elif g.relation == "on" and not cont.spec.is_container:
             ok = all(_on_base(world, g.target, g.container))
         else:
             m: dict[str, float] = {}
@@ -211,6 +218,83 @@ def _judge_multi_place(world: SimWorld) -> JudgeResult:
                     break
     grasped_any = any(world.objects[t].grasped for t in targets)
     return _result(world, checks, measures, grasped_any, in_container, fell)
+
+
+RING_AXIS_TOLERANCE_M = 0.003
+"""A threaded ring's centre may be this much farther off the pole's axis than the play
+between hole and pole allows (the polygons' corners, contact slop), metres."""
+
+
+def _poles(spec) -> tuple:
+    """The poles of a container, each (x, y, radius, top z) in its body frame, metres."""
+    return tuple(spec.body_geometry().notes.get("poles", ()))
+
+
+def _threaded(world: SimWorld, ring_id: str, base_id: str, measures: dict) -> bool:
+    """Whether the ring sits threaded on one of the base's poles.
+
+    In the base's frame: the ring's centre is within the play (hole radius less pole
+    radius, plus ``RING_AXIS_TOLERANCE_M``) of a pole's axis, below that pole's top,
+    and the ring lies flat (tilted under 25 degrees). ``measures`` gets the distance
+    to the nearest pole axis, metres.
+    """
+    base_T = world.object_pose(base_id)
+    ring = world.objects[ring_id].spec
+    hole = float(ring.body_geometry().notes["hole_radius_m"])
+    centre = (invert(base_T) @ np.append(world.object_pose(ring_id)[:3, 3], 1.0))[:3]
+    best, ok = math.inf, False
+    for x, y, r, top in _poles(world.objects[base_id].spec):
+        off = float(np.hypot(centre[0] - x, centre[1] - y))
+        best = min(best, off)
+        ok = ok or (off <= hole - r + RING_AXIS_TOLERANCE_M and centre[2] < top)
+    measures["offset_from_pole_axis_m"] = best
+    return ok and _upright(world, ring_id)
+
+
+POUR_MIN_FRACTION = 0.6
+"""pour succeeds when at least this fraction of the vessel's drops ends in the container."""
+
+
+def _particle_in_container(world: SimWorld, position, container_id: str) -> bool:
+    """Whether a drop's centre (world, metres) lies in the container: over its interior
+    (its local frame) and between its floor and its rim (1 cm of slack each way)."""
+    cont = world.objects[container_id]
+    T = world.object_pose(container_id)
+    local = (invert(T) @ np.append(np.asarray(position, dtype=float), 1.0))[:3]
+    bottom = -cont.spec.origin_height_m
+    floor = bottom + (cont.spec.floor_top_m or 0.0)
+    return bool(cont.spec.contains_xy(local[:2])
+                and floor - 0.01 <= local[2] <= bottom + cont.spec.height_m + 0.01)
+
+
+def _judge_pour(world: SimWorld) -> JudgeResult:
+    """pour: at least ``POUR_MIN_FRACTION`` of the target vessel's drops in the container.
+
+    ``measures``: ``pour_fraction`` (drops in the container / all drops) and the counts
+    in the container, left in the vessel and elsewhere (spilled). Where the bottle ends
+    up does not matter; the container must still stand. ``target_grasped``: the vessel
+    was held.
+    """
+    scene = world.scene
+    task = scene.task
+    drops = world.particles.get(task.target, [])
+    positions = [p.getBasePositionAndOrientation(b, physicsClientId=world.client)[0] for b in drops]
+    in_cont = sum(_particle_in_container(world, q, task.container) for q in positions)
+    vessel = world.objects[task.target]
+    V = invert(world.object_pose(task.target))
+    half = np.asarray(vessel.spec.extents_m) / 2
+    in_vessel = sum(bool(np.all(np.abs((V @ np.append(q, 1.0))[:3]) <= half)) for q in positions)
+    fraction = in_cont / len(drops) if drops else 0.0
+    measures = {"pour_fraction": float(fraction), "particles_total": float(len(drops)),
+                "particles_in_container": float(in_cont),
+                "particles_in_vessel": float(in_vessel),
+                "particles_spilled": float(len(drops) - in_cont - in_vessel),
+                "pour_min_fraction": POUR_MIN_FRACTION}
+    checks = {"water_in_container": bool(drops) and fraction >= POUR_MIN_FRACTION,
+              "container_upright": _upright(world, task.container)}
+    fell = _fell(world)
+    checks["nothing_fell_off_table"] = not fell
+    return _result(world, checks, measures, vessel.grasped, [], fell)
 
 
 OPEN_MIN_M = 0.08

@@ -83,7 +83,7 @@ MAX_GRASP_WIDTH_M = 0.055
 
 Role = Literal["manipulatable", "container", "both", "fixture"]
 Shape = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
-                "cabinet", "button"]
+                "bottle", "ring", "peg_board", "cabinet", "button"]
 
 # Which geometry knobs make sense for which shape class (anything else is a typo).
 _LOFT_KNOBS = {"squareness", "tip_ratio", "star_points", "star_depth"}
@@ -95,6 +95,9 @@ _GEOMETRY_KNOBS: dict[str, set[str]] = {
     "plate": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
     "bowl": {"floor_thickness_m", "wall_thickness_m", "floor_radius_m", "segments"},
     "basket": {"floor_thickness_m", "wall_thickness_m"},
+    "bottle": {"floor_thickness_m", "wall_thickness_m", "segments"},
+    "ring": {"wall_thickness_m", "segments"},
+    "peg_board": {"floor_thickness_m", "pole_radius_m", "pole_offset_m"},
     "cabinet": {"wall_thickness_m", "travel_m"},
     "button": {"travel_m"},
 }
@@ -122,7 +125,9 @@ class ObjectSpec:
     rgba: tuple[float, float, float, float]
     """Visual colour, components in [0, 1]."""
     shape: Shape
-    """Shape class: sphere, ellipsoid, elongated, box, plate, bowl or basket."""
+    """Shape class: sphere, ellipsoid, elongated, box, plate, bowl, basket, bottle (an
+    open tube with a floor), ring, peg_board (a plate with a pole), or a fixture's
+    (cabinet, button)."""
     material: str
     """organic, plastic, ceramic, wicker, wood (or a material the YAML adds)."""
     role: Role
@@ -293,6 +298,8 @@ class _Geometry(BaseModel):
     floor_radius_m: float | None = Field(default=None, gt=0)
     segments: int = Field(default=24, ge=8, le=64)
     travel_m: float = Field(default=0.0, ge=0, le=0.3)
+    pole_radius_m: float = Field(default=0.01, gt=0, le=0.05)
+    pole_offset_m: float = Field(default=0.0, ge=-0.5, le=0.5)
 
 
 class _Entry(BaseModel):
@@ -770,6 +777,78 @@ def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: fl
         physicsClientId=client)
     log.debug("spawned %s as body %d at %s yaw %.3f", spec.name, body, origin, yaw)
     return body
+
+
+# --------------------------------------------------------------------------- fills
+
+FILL_GAP_M = 0.001
+"""Clearance between neighbouring drops, and between drops and the walls, when a fill
+is spawned, metres: nothing starts in contact, so nothing is pushed apart."""
+
+
+def fill_positions(count: int, radius_m: float, vessel: ObjectSpec) -> np.ndarray:
+    """Centres (count x 3) of a vessel's drops as spawned, in its body frame, metres.
+
+    Layers from the floor up: a ring of drops as close to the wall as fits, plus one
+    in the middle when there is room; every other layer turned by half a step so a
+    drop rests in the dip between two below it. Raises ValueError when the drops do
+    not fit below the rim.
+    """
+    geom = vessel.body_geometry()
+    if geom.floor_top_m is None or geom.interior_half_xy_m is None or "rim_z_m" not in geom.notes:
+        raise ValueError(f"{vessel.name!r} is not an open vessel (no floor, interior and rim)")
+    step = 2 * radius_m + FILL_GAP_M
+    ring_r = geom.interior_half_xy_m[0] - radius_m - FILL_GAP_M
+    if ring_r < 0:
+        raise ValueError(f"drops of radius {radius_m} m do not fit in {vessel.name!r}")
+    # Drops on the ring: chord between neighbours >= step.
+    on_ring = int(math.pi / math.asin(min(1.0, step / (2 * ring_r)))) if ring_r > step / 2 else 1
+    if on_ring < 2:
+        on_ring, ring_r = 1, 0.0
+    middle = ring_r >= step
+    per_layer = on_ring + int(middle)
+    bottom = -vessel.height_m / 2 if vessel.is_graspable else 0.0
+    z0 = bottom + geom.floor_top_m + radius_m + FILL_GAP_M
+    out = []
+    for k in range(count):
+        layer, slot = divmod(k, per_layer)
+        z = z0 + layer * step
+        if slot == on_ring:
+            out.append((0.0, 0.0, z))
+            continue
+        a = 2 * math.pi * (slot + 0.5 * (layer % 2)) / on_ring
+        out.append((ring_r * math.cos(a), ring_r * math.sin(a), z))
+    pts = np.asarray(out, dtype=float)
+    if pts[:, 2].max() + radius_m > geom.notes["rim_z_m"] - radius_m:
+        raise ValueError(f"{count} drops of radius {radius_m} m stand higher than the rim of "
+                         f"{vessel.name!r} less one drop ({per_layer} per layer); use fewer or smaller")
+    return pts
+
+
+def spawn_fill(client: int, fill, vessel: ObjectSpec, world_T_vessel: np.ndarray) -> list[int]:
+    """Create a vessel's drops (``fill``: a :class:`unimanip.sim.scene.Fill`) inside it.
+
+    ``world_T_vessel`` is the vessel's (4, 4) world pose; returns the drops' body ids.
+    The drops share one collision and one visual sphere; they roll freely (no rolling
+    or spinning friction) and do not bounce.
+    """
+    import pybullet as p
+
+    centres = fill_positions(fill.count, fill.radius_m, vessel)
+    world = centres @ np.asarray(world_T_vessel)[:3, :3].T + np.asarray(world_T_vessel)[:3, 3]
+    col = p.createCollisionShape(p.GEOM_SPHERE, radius=fill.radius_m, physicsClientId=client)
+    vis = p.createVisualShape(p.GEOM_SPHERE, radius=fill.radius_m, rgbaColor=list(fill.rgba),
+                              physicsClientId=client)
+    bodies = []
+    for c in world:
+        body = p.createMultiBody(fill.mass_kg, col, vis, basePosition=c.tolist(),
+                                 physicsClientId=client)
+        p.changeDynamics(body, -1, lateralFriction=fill.lateral_friction, rollingFriction=0.0,
+                         spinningFriction=0.0, restitution=0.0, linearDamping=0.1,
+                         angularDamping=0.1, physicsClientId=client)
+        bodies.append(body)
+    log.debug("filled %s with %d drops", vessel.name, len(bodies))
+    return bodies
 
 
 # --------------------------------------------------------------------------- fixtures

@@ -161,17 +161,21 @@ class PickPlaceOracle:
         obj = self.world.objects[instance_id]
         T = self.world.object_pose(instance_id)
         lo, hi = self._aabb(instance_id)
-        centre = (lo + hi) / 2
         spec = obj.spec
+        # A body whose geometry names a grasp point (a banana: the middle of its bent
+        # centreline) is held there; anything else at the centre of its bounds.
+        local = spec.body_geometry().notes.get("grasp_point_m")
+        centre = (lo + hi) / 2 if local is None else (T @ np.append(local, 1.0))[:3]
         # Fingers close along the TCP's y axis, so align the TCP x axis with the
         # object's long axis and squeeze across the narrow one.
         long_axis = T[:3, 0]
         yaw = math.atan2(long_axis[1], long_axis[0])
-        symmetric = math.pi / 2 if spec.shape in ("box", "sphere") else math.pi
-        if spec.shape == "sphere":
+        symmetric = math.pi / 2 if spec.shape in ("box", "sphere", "ring") else math.pi
+        if spec.shape in ("sphere", "ring"):   # round: any heading, the natural one
             yaw = math.atan2(centre[1], centre[0])
-        yaw = self._best_yaw(centre[:2], yaw, symmetric)
         z = float(centre[2])
+        pre_z = max(SAFE_TCP_Z_M, float(hi[2]) + APPROACH_CLEARANCE_M)
+        yaw = self._reachable_yaw(centre, yaw, symmetric, pre_z)
         width = float(spec.grasp_width_m or min(spec.extents_m[:2]))
         return top_down((centre[0], centre[1], z), yaw), width
 
@@ -181,10 +185,41 @@ class PickPlaceOracle:
         Looking down from above the point, the natural heading is along the radial
         direction from the base; choosing near it avoids wrist flips at joint limits.
         """
+        return self._yaws_by_preference(xy, yaw, symmetric)[0]
+
+    def _yaws_by_preference(self, xy, yaw: float, symmetric: float) -> list[float]:
+        """The distinct headings ``yaw + k * symmetric`` (radians), nearest the natural
+        heading (radial from the base, see :meth:`_best_yaw`) first, each written as the
+        angle closest to it."""
         natural = math.atan2(xy[1], xy[0])
-        k = round((natural - yaw) / symmetric)
-        candidates = [yaw + (k + d) * symmetric for d in (-1, 0, 1)]
-        return min(candidates, key=lambda a: abs(math.remainder(a - natural, 2 * math.pi)))
+        out: list[float] = []
+        for k in range(round(2 * math.pi / symmetric)):
+            a = natural + math.remainder(yaw + k * symmetric - natural, 2 * math.pi)
+            if all(abs(math.remainder(a - b, 2 * math.pi)) > 1e-6 for b in out):
+                out.append(a)
+        return sorted(out, key=lambda a: abs(a - natural))
+
+    def _reachable_yaw(self, centre, yaw: float, symmetric: float, pre_z: float) -> float:
+        """The preferred grasp heading from which the arm reaches the pre-grasp pose at
+        ``pre_z`` over ``centre`` and goes straight down to the grasp on one IK branch.
+
+        About a quarter turn off the natural heading, the two half-turn equivalents are
+        almost equally near it and one of them can need J6 in the 30 degree gap its
+        limits leave (lh05 seed 0: the bread's grasp had no IK solution); then the next
+        heading is taken. Falls back to the preferred one (the motion reports failures).
+        """
+        candidates = self._yaws_by_preference(centre[:2], yaw, symmetric)
+        low_z = max(float(centre[2]), self.spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
+        for a in candidates:
+            pre = top_down((centre[0], centre[1], pre_z), a)
+            try:
+                q = self._ik(pre, self.world.arm_q())
+            except OracleFailure:
+                continue
+            down = top_down((centre[0], centre[1], low_z), a)
+            if self._line_q_path(pre, down, q, 8) is not None:
+                return a
+        return candidates[0]
 
     def _place_pose(self, xy, z: float, yaws=None) -> np.ndarray:
         """Top-down tcp pose over ``xy`` that the transit reaches without flipping the wrist.
@@ -196,7 +231,7 @@ class PickPlaceOracle:
         the one with the least joint travel wins. Assumes the tcp is at transit height.
         """
         start = self._tcp_T()
-        q_now = self.world.arm_q()
+        q_now = self._arm_q()
         y_now = yaw_of(start)
         best, best_travel = None, math.inf
         candidates = [y_now + k * math.pi for k in (0, -1, 1)] if yaws is None else yaws
@@ -256,8 +291,14 @@ class PickPlaceOracle:
         if not res.reached:
             raise OracleFailure(f"motion '{what}' ended with {res.status.value}: {res.message}")
 
+    def _arm_q(self) -> np.ndarray:
+        """The arm's joints (radians) clipped into its limits: driven to a limit, the arm
+        can settle a hair past it, and a trajectory must start within them (lh10 seed
+        10 stopped on that)."""
+        return np.clip(self.world.arm_q(), self.kin.lower, self.kin.upper)
+
     def _move_joints(self, q_goal, what: str) -> None:
-        traj = smoothstep_move(self.world.arm_q(), q_goal, self.spec.velocity_limits, self.speed_scale)
+        traj = smoothstep_move(self._arm_q(), q_goal, self.spec.velocity_limits, self.speed_scale)
         self._execute(traj, what)
 
     def _move_cartesian_high(self, goal_T: np.ndarray, what: str) -> None:
@@ -274,7 +315,7 @@ class PickPlaceOracle:
                    start: np.ndarray | None = None, carrying: bool = False) -> None:
         """Straight-line TCP motion with linear yaw interpolation (both top-down)."""
         start = self._tcp_T() if start is None else start
-        path = self._line_q_path(start, goal_T, self.world.arm_q(), n)
+        path = self._line_q_path(start, goal_T, self._arm_q(), n)
         if path is None:
             raise OracleFailure(f"IK jumped along the straight line '{what}'")
         scale = self.speed_scale * speed
@@ -322,7 +363,9 @@ class MultiPlaceOracle(PickPlaceOracle):
     direction, while a round object (whose grasp heading is free) is released with its
     fingers turned away from its neighbours. Where the open pads would not fit inside
     the container (a narrow slot), the object is released with the fingertips just
-    above the rim and drops in.
+    above the rim and drops in. On a board with poles (a peg board), a ring is lowered
+    around a pole, its centre over the pole's axis, and anything else goes on the
+    plate's free part (:meth:`_pole_slots`).
     """
 
     def _solve(self) -> None:
@@ -341,6 +384,8 @@ class MultiPlaceOracle(PickPlaceOracle):
                 if inside_container else self._top_z(g.container)
             yaws = None if tcp_x is None else self._place_yaws(g.target, tcp_x)
             place_T = self._place_pose(xy, SAFE_TCP_Z_M, yaws)
+            if self._on_pole(g):
+                place_T = self._centred_over(place_T, g.target, xy)
             width = min(self.spec.gripper_max_width_m, self.world.gripper_opening() + 0.015)
             if inside_container and not self._pads_fit(g.container, place_T, width):
                 # Release from just above the rim: surface_z is raised so that the
@@ -352,6 +397,43 @@ class MultiPlaceOracle(PickPlaceOracle):
             self._place(place_T, surface_z, hang_m, release_width_m=width)
         self._move_joints(self.spec.observe_q, "back to the observation pose")
         self.world.settle(0.5)
+
+    def _on_pole(self, goal) -> bool:
+        """Whether ``goal`` threads a ring on a pole of its container (a peg board)."""
+        return bool(self.world.objects[goal.container].spec.body_geometry().notes.get("poles")) \
+            and self.world.objects[goal.target].spec.shape == "ring"
+
+    def _centred_over(self, place_T: np.ndarray, target: str, xy) -> np.ndarray:
+        """``place_T`` shifted so that the held ``target``'s centre (not the tcp) comes
+        over ``xy``: a ring threads a pole with only ~8 mm of play, and the grasp may
+        hold it a few millimetres off the tcp."""
+        tcp = self._tcp_T()
+        local = tcp[:3, :3].T @ (self.world.object_pose(target)[:3, 3] - tcp[:3, 3])
+        out = place_T.copy()
+        out[:2, 3] = np.asarray(xy, dtype=float) - (place_T[:3, :3] @ local)[:2]
+        return out
+
+    def _pole_slots(self, container: str, targets: list[str]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Slots on a board with poles: a ring over a pole's axis, anything else over
+        the middle of the plate's free part (away from the poles). Either way the tcp's
+        x runs along the board's length, so the open pads (which close along the tcp's
+        y) stay over the board's width and off the pole."""
+        T = self.world.object_pose(container)
+        spec = self.world.objects[container].spec
+        poles = list(spec.body_geometry().notes["poles"])
+        half_x = spec.extents_m[0] / 2
+        # The free part of the plate: from the end away from the (first) pole to it.
+        px, _, pr, _ = poles[0]
+        far = -half_x if px > 0 else half_x
+        free_mid = (far + px - math.copysign(pr, px)) / 2
+        out = {}
+        for t in targets:
+            if self.world.objects[t].spec.shape == "ring" and poles:
+                x, y = poles.pop(0)[:2]
+            else:
+                x, y = free_mid, 0.0
+            out[t] = ((T @ np.array([x, y, 0.0, 1.0]))[:2], T[:2, 0].copy())
+        return out
 
     def _elongated(self, instance_id: str) -> bool:
         x, y, _ = self.world.objects[instance_id].spec.extents_m
@@ -384,6 +466,9 @@ class MultiPlaceOracle(PickPlaceOracle):
             T = self.world.object_pose(cid)
             centre = T[:2, 3].copy()
             spec = self.world.objects[cid].spec
+            if spec.body_geometry().notes.get("poles"):
+                out.update(self._pole_slots(cid, targets))
+                continue
             round_ = spec.interior_round or spec.interior_half_extents_m is None
             if round_:
                 u = centre / max(np.linalg.norm(centre), 1e-9)

@@ -32,6 +32,9 @@ DRAWER_CORRECT_BELOW_M = 0.004
 """A drawer this close to where the oracle aims is left there, metres."""
 HANDLE_PREGRASP_OPENING_M = 0.045
 """Finger opening around the 20 mm bar: the back pad fits in the 50 mm standoff."""
+STROKE_MARGIN_M = 0.03
+"""How much longer than the nominal stroke a handle grasp's straight line must stay on
+one IK branch, metres (the lag aimed past, plus a correction)."""
 BUTTON_PRESS_MARGIN_M = 0.0005
 """The press stops this short of the cap's full travel, metres."""
 
@@ -88,7 +91,16 @@ class DrawerOracle(PickPlaceOracle):
     def _handle_grasp(self, bar: np.ndarray, yaw: float, stroke: np.ndarray) -> np.ndarray:
         """The top-down grasp of the bar (heading ``yaw`` or a half turn on) from which the
         straight pull or push by ``stroke`` (metres, F_b) stays on one IK branch: the
-        natural heading can drive the last joint past its limit along a 12 cm push."""
+        natural heading can drive the last joint past its limit along a 12 cm push.
+
+        The stroke is checked lengthened by ``STROKE_MARGIN_M`` (the oracle aims past
+        the goal by the grip's lag, then corrects), and of the headings that pass, the
+        one whose path keeps farthest from the joint limits wins: lh02 seed 8's first
+        heading passed the bare check with J6 at its limit and then jumped mid-push.
+        """
+        length = float(np.linalg.norm(stroke))
+        reach = stroke * (length + STROKE_MARGIN_M) / max(length, 1e-9)
+        best, best_margin = top_down(bar, yaw), -math.inf
         for y in (yaw, yaw + math.pi):
             g = top_down(bar, y)
             try:
@@ -96,11 +108,16 @@ class DrawerOracle(PickPlaceOracle):
             except OracleFailure:
                 continue
             end = g.copy()
-            end[:3, 3] = end[:3, 3] + stroke
-            n = max(4, int(np.linalg.norm(stroke) / 0.01))
-            if self._line_q_path(g, end, q, n) is not None:
-                return g
-        return top_down(bar, yaw)
+            end[:3, 3] = end[:3, 3] + reach
+            n = max(4, int(np.linalg.norm(reach) / 0.01))
+            path = self._line_q_path(g, end, q, n)
+            if path is None:
+                continue
+            margin = float(np.min(np.minimum(np.asarray(path) - self.kin.lower,
+                                             self.kin.upper - np.asarray(path))))
+            if margin > best_margin:
+                best, best_margin = g, margin
+        return best
 
 
 class ButtonOracle(PickPlaceOracle):

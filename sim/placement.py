@@ -54,7 +54,10 @@ def place_objects(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec
 def _try_place(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec,
                rng: np.random.Generator, tries: int) -> tuple[dict[str, PlacedObject] | None, str]:
     cfg = scene.placement
-    task_objects = {scene.task.target, scene.task.container}
+    # Every object a goal names (not only the first goal's): all of them must be within
+    # reach, and placing them first keeps a distractor or a wide-region target from
+    # taking the narrow region a container was given (lh05 seed 6 could not place its bowl).
+    task_objects = set(scene.task.objects)
     order = sorted(scene.objects, key=lambda o: (o.xy is None, o.instance_id not in task_objects,
                                                  -library[o.object].footprint_radius_m))
     placed: dict[str, PlacedObject] = {}

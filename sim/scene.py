@@ -50,10 +50,19 @@ class TaskFamily(str, enum.Enum):
     """The target cabinet's drawer (which starts open) ends within ``CLOSED_MAX_M`` of shut."""
     PRESS_BUTTON = "press_button"
     """The target button's cap was pushed down to its full travel (within a tolerance)."""
+    POUR = "pour"
+    """The contents of the target vessel (an open bottle the scene fills with water
+    drops, ``objects[].fill``) end in the container: at least ``POUR_MIN_FRACTION`` of
+    the drops."""
 
 
 PLACE_FAMILIES = (TaskFamily.PUT_IN, TaskFamily.PUT_ON, TaskFamily.MOVE_TO)
 """The single-target families: ``task.target`` and ``task.container`` are required."""
+TWO_OBJECT_FAMILIES = PLACE_FAMILIES + (TaskFamily.POUR,)
+"""Families that need exactly ``task.target`` and ``task.container`` (no goals)."""
+FILLABLE_SHAPES = ("bottle",)
+"""Shape classes an object placement may ``fill`` (open vessels a drop cannot leave by
+itself while the vessel stands)."""
 FIXTURE_FAMILIES = {TaskFamily.OPEN_DRAWER: "cabinet", TaskFamily.CLOSE_DRAWER: "cabinet",
                     TaskFamily.PRESS_BUTTON: "button"}
 """The articulated families and the fixture shape their target must be."""
@@ -97,7 +106,7 @@ class TaskSpec(_Strict):
     @model_validator(mode="after")
     def _fields_for_family(self):
         f = self.family
-        if f in PLACE_FAMILIES:
+        if f in TWO_OBJECT_FAMILIES:
             if self.target is None or self.container is None:
                 raise ValueError(f"a {f.value} task needs both target and container")
             if self.goals:
@@ -145,6 +154,23 @@ class Region(_Strict):
         return self
 
 
+class Fill(_Strict):
+    """Loose contents of an open vessel: water as small, light, slippery spheres.
+
+    They are spawned in layers inside the vessel when the scene is built and settle
+    with it; a judge counts where they end. Sizes in metres, mass per drop in kg.
+    """
+
+    count: int = Field(30, ge=1, le=60)
+    """Number of drops (each is one rigid body: more cost simulation time)."""
+    radius_m: float = Field(0.006, ge=0.003, le=0.012)
+    mass_kg: float = Field(0.001, gt=0.0, le=0.02)
+    """Mass of one drop (a 6 mm water sphere is 0.9 g)."""
+    lateral_friction: float = Field(0.1, ge=0.0, le=1.0)
+    """Low: the drops slide out of a tilted vessel like a liquid would."""
+    rgba: tuple[float, float, float, float] = (0.25, 0.55, 0.95, 1.0)
+
+
 class ObjectPlacement(_Strict):
     object: str
     """Key in the object library, e.g. ``orange`` or ``yellow_plate``."""
@@ -159,6 +185,8 @@ class ObjectPlacement(_Strict):
     joint_m: Optional[float] = None
     """Fixtures only: initial position of the moving part (drawer opening, button
     depression), metres; 0 (closed / released) if absent."""
+    fill: Optional[Fill] = None
+    """Open vessels only (a bottle): what it holds at the start, e.g. ``fill: {count: 30}``."""
 
     @property
     def instance_id(self) -> str:
@@ -269,7 +297,20 @@ def _check_objects_known(scene: Scene, source: str) -> None:
             if not 0.0 <= o.joint_m <= spec.geometry.travel_m:
                 raise SceneError(f"{source}: objects.{i}.joint_m: {o.joint_m} is outside "
                                  f"[0, {spec.geometry.travel_m}]")
+        if o.fill is not None:
+            if spec.shape not in FILLABLE_SHAPES:
+                raise SceneError(f"{source}: objects.{i}.fill: only an open vessel "
+                                 f"({', '.join(FILLABLE_SHAPES)}) can be filled, not {o.object!r}")
+            _check_fill_fits(o.fill, spec, f"{source}: objects.{i}.fill")
     family = scene.task.family
+    if family is TaskFamily.POUR:
+        vessel = scene.placement_of(scene.task.target)
+        if vessel.fill is None:
+            raise SceneError(f"{source}: task.target: a pour task needs a filled vessel; "
+                             f"give {vessel.instance_id!r} a 'fill'")
+        if not library[scene.placement_of(scene.task.container).object].is_container:
+            raise SceneError(f"{source}: task.container: {scene.task.container!r} is not a "
+                             "container to pour into")
     if family in FIXTURE_FAMILIES:
         spec = library[scene.placement_of(scene.task.target).object]
         if spec.shape != FIXTURE_FAMILIES[family]:
@@ -280,6 +321,15 @@ def _check_objects_known(scene: Scene, source: str) -> None:
             if library[scene.placement_of(iid).object].is_fixture:
                 raise SceneError(f"{source}: task: {iid!r} is a fixture; it cannot be "
                                  f"moved or filled by a {family.value} task")
+
+
+def _check_fill_fits(fill: Fill, spec, where: str) -> None:
+    from unimanip.sim.objects import fill_positions
+
+    try:
+        fill_positions(fill.count, fill.radius_m, spec)
+    except ValueError as err:
+        raise SceneError(f"{where}: {err}") from None
 
 
 def load_scene_file(path: Path) -> Scene:

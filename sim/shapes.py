@@ -8,10 +8,11 @@ that into pybullet shapes, and tests can check the numbers without a simulator.
 Frames: x is an object's long axis when it rests on a table (elongated things lie along
 x), z is up. Generators build
 
-* graspable shapes (lofts, boxes, the banana) with the centre of their axis-aligned
-  bounding box at the origin, so the resting bottom is at ``z = -height / 2``;
-* containers (plate, bowl, basket) with their base (the bottom of the floor) at
-  ``z = 0`` and the centre of the floor at ``x = y = 0``.
+* graspable shapes (lofts, boxes, the banana, the open bottle, the ring) with the
+  centre of their axis-aligned bounding box at the origin, so the resting bottom is at
+  ``z = -height / 2``;
+* containers (plate, bowl, basket, peg board) with their base (the bottom of the floor)
+  at ``z = 0`` and the centre of the floor at ``x = y = 0``.
 
 :meth:`BodyGeometry.translated` moves a geometry when a caller wants the other
 convention (a cube that is also a support keeps the graspable one).
@@ -66,6 +67,13 @@ class ShapeParams:
     Fixtures (cabinet, button):
       ``travel_m`` -- stroke of the moving part (drawer opening, button depression), m.
       ``wall_thickness_m`` -- cabinet: carcass walls, metres.
+    Tubes (bottle, ring):
+      ``wall_thickness_m`` -- radial wall thickness, metres; ``floor_thickness_m`` --
+      bottle: its floor, metres; ``segments`` -- sides of the polygonal tube.
+    Peg board:
+      ``floor_thickness_m`` -- the base plate, metres; ``pole_radius_m`` -- the pole's
+      radius (the apothem of its 12-sided prism), metres; ``pole_offset_m`` -- the pole
+      axis's position along the board's local x, metres.
     """
 
     squareness: float = 2.0
@@ -78,6 +86,8 @@ class ShapeParams:
     floor_radius_m: float | None = None
     segments: int = 24
     travel_m: float = 0.0
+    pole_radius_m: float = 0.01
+    pole_offset_m: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -415,7 +425,11 @@ def _bent(extents, params: ShapeParams, n_capsules: int = 4) -> BodyGeometry:
     mesh = _grid_mesh(ring, np.array([-length / 2, 0.0, 0.0]), np.array([length / 2, 0.0, 0.0]))
     geom = BodyGeometry(tuple(parts), mesh)
     lo, hi = geom.collision_aabb()
-    return geom.translated(-(lo + hi) / 2)
+    centre = (lo + hi) / 2
+    # Where to hold it: the middle of the centreline, not the bounding-box centre, which
+    # lies inside the bend (a two-finger grasp there clears the body by only ~2 mm).
+    middle = (0.0, float(sag - centre[1]), 0.0)
+    return replace(geom.translated(-centre), notes={"grasp_point_m": middle})
 
 
 def _revolve(profile_rz: list[tuple[float, float]], n: int, phase: float) -> TriangleMesh:
@@ -540,11 +554,118 @@ def _basket(extents, params: ShapeParams) -> BodyGeometry:
                         interior_half_xy_m=(lx / 2 - t, ly / 2 - t), interior_round=False)
 
 
+def _prism_ring(r_apothem: float, z: float, n: int) -> np.ndarray:
+    """Corners (n x 3) of a regular n-gon of apothem ``r_apothem`` at height ``z``.
+
+    Corners sit at azimuths pi/n + 2 pi k/n, as in :func:`_round_container`, so a flat
+    side (not a corner) faces +x, -x, +y and -y when n is a multiple of 4.
+    """
+    k = 1.0 / math.cos(math.pi / n)
+    az = math.pi / n + 2 * math.pi * np.arange(n) / n
+    return np.stack([r_apothem * k * np.cos(az), r_apothem * k * np.sin(az), np.full(n, z)], axis=1)
+
+
+def _tube_pieces(r_out: float, r_in: float, z0: float, z1: float, n: int) -> list[CollisionPart]:
+    """The wall of a polygonal tube as n convex slabs (apothem radii, heights in metres).
+
+    Neighbouring slabs share their corner edges exactly, so nothing slips between them.
+    """
+    rings = [_prism_ring(r, z, n) for r, z in ((r_in, z0), (r_out, z0), (r_in, z1), (r_out, z1))]
+    parts = []
+    for i in range(n):
+        j = (i + 1) % n
+        parts.append(_convex_piece(np.vstack([ring[[i, j]] for ring in rings])))
+    return parts
+
+
+def _check_tube(extents, params: ShapeParams, what: str) -> tuple[float, float, float, int]:
+    """(outer apothem, inner apothem, height, sides) of a round tube fitted to ``extents``."""
+    D, Dy, H = (float(e) for e in extents)
+    if abs(D - Dy) > 1e-6:
+        raise ValueError(f"a {what} is round: extents x and y must be equal (the diameter)")
+    n = int(params.segments)
+    r_out = (D / 2) * math.cos(math.pi / n)   # the corners lie on the circumscribed circle
+    r_in = r_out - float(params.wall_thickness_m)
+    if r_in <= 0.002:
+        raise ValueError(f"wall_thickness_m {params.wall_thickness_m:.4f} leaves no hole in a "
+                         f"{what} {D:.3f} m across")
+    return r_out, r_in, H, n
+
+
+def _bottle(extents, params: ShapeParams) -> BodyGeometry:
+    """An open bottle: a polygonal tube with a floor, centred on its bounding box.
+
+    Straight-sided (no neck), so whatever is poured out leaves over the whole rim, and
+    narrow enough (outer diameter = extents x) for the 60 mm gripper to hold across.
+    ``floor_top_m`` is the floor's top above the bottom and ``interior_half_xy_m`` the
+    inner apothem (for filling it); ``notes["rim_z_m"]`` the rim's height in the body
+    frame.
+    """
+    r_out, r_in, H, n = _check_tube(extents, params, "bottle")
+    t_f = float(params.floor_thickness_m)
+    if not 0 < t_f < H - 0.02:
+        raise ValueError(f"floor_thickness_m {t_f:.3f} must be below the height less 2 cm")
+    z0, z1 = -H / 2, H / 2
+    floor = _convex_piece(np.vstack([_prism_ring(r_out, z0, n), _prism_ring(r_out, z0 + t_f, n)]))
+    parts = [floor] + _tube_pieces(r_out, r_in, z0 + t_f, z1, n)
+    k = 1.0 / math.cos(math.pi / n)
+    profile = [(0.0, z0), (r_out, z0), (r_out, z1), (r_in, z1), (r_in, z0 + t_f), (0.0, z0 + t_f)]
+    visual = _revolve([(r * k, z) for r, z in profile], n, math.pi / n)
+    return BodyGeometry(tuple(parts), visual, floor_top_m=t_f, interior_half_xy_m=(r_in, r_in),
+                        interior_round=True, notes={"rim_z_m": z1})
+
+
+def _ring(extents, params: ShapeParams) -> BodyGeometry:
+    """A flat ring (a toy stacking ring): a short polygonal tube, centred on its bounds.
+
+    ``notes["hole_radius_m"]`` is the hole's apothem: a pole of radius r threads it with
+    ``hole - r`` of play.
+    """
+    r_out, r_in, H, n = _check_tube(extents, params, "ring")
+    parts = _tube_pieces(r_out, r_in, -H / 2, H / 2, n)
+    k = 1.0 / math.cos(math.pi / n)
+    profile = [(r_in, -H / 2), (r_out, -H / 2), (r_out, H / 2), (r_in, H / 2), (r_in, -H / 2)]
+    visual = _revolve([(r * k, z) for r, z in profile], n, math.pi / n)
+    return BodyGeometry(tuple(parts), visual, notes={"hole_radius_m": r_in})
+
+
+POLE_SIDES = 12
+"""Sides of a peg board's pole prism."""
+
+
+def _peg_board(extents, params: ShapeParams) -> BodyGeometry:
+    """A flat base plate with one vertical pole, base at z = 0 (the container convention).
+
+    ``extents`` = (plate length x, plate width y, height of the pole's top above the
+    bottom). The pole stands at (``pole_offset_m``, 0); the rest of the plate is a free
+    support surface (``floor_top_m`` its top, ``interior_half_xy_m`` the plate's half
+    size). ``notes["poles"]`` lists each pole as (x, y, radius, top z), body frame, m.
+    """
+    lx, ly, H = (float(e) for e in extents)
+    t = float(params.floor_thickness_m)
+    r, x_p = float(params.pole_radius_m), float(params.pole_offset_m)
+    if not 0 < t < H - 0.02:
+        raise ValueError(f"floor_thickness_m {t:.3f} must be below the pole top less 2 cm")
+    if not (0 < r < ly / 2 and abs(x_p) + r / math.cos(math.pi / POLE_SIDES) <= lx / 2):
+        raise ValueError(f"the pole (radius {r:.3f} at x = {x_p:.3f}) must stand on the plate")
+    plate_half = (lx / 2, ly / 2, t / 2)
+    plate = _convex_piece(_box_corners((0.0, 0.0, t / 2), plate_half))
+    offset = np.array([x_p, 0.0, 0.0])
+    pole = _convex_piece(np.vstack([_prism_ring(r, t, POLE_SIDES), _prism_ring(r, H, POLE_SIDES)])
+                         + offset)
+    k = 1.0 / math.cos(math.pi / POLE_SIDES)
+    pole_visual = _revolve([(0.0, t), (r * k, t), (r * k, H), (0.0, H)], POLE_SIDES,
+                           math.pi / POLE_SIDES).translated(offset)
+    visual = TriangleMesh.merge([box_mesh(plate_half, (0.0, 0.0, t / 2)), pole_visual])
+    return BodyGeometry((plate, pole), visual, floor_top_m=t, interior_half_xy_m=(lx / 2, ly / 2),
+                        interior_round=False, notes={"poles": ((x_p, 0.0, r, H),)})
+
+
 ShapeClass = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
-                     "cabinet", "button"]
+                     "bottle", "ring", "peg_board", "cabinet", "button"]
 SHAPES: tuple[str, ...] = ("sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
-                           "cabinet", "button")
-CONTAINER_SHAPES: tuple[str, ...] = ("plate", "bowl", "basket")
+                           "bottle", "ring", "peg_board", "cabinet", "button")
+CONTAINER_SHAPES: tuple[str, ...] = ("plate", "bowl", "basket", "peg_board")
 
 
 def build_geometry(shape: str, extents, params: ShapeParams = ShapeParams()) -> BodyGeometry:
@@ -565,6 +686,12 @@ def build_geometry(shape: str, extents, params: ShapeParams = ShapeParams()) -> 
         return _round_container(extents, params, default_floor_ratio=0.62)
     if shape == "basket":
         return _basket(extents, params)
+    if shape == "bottle":
+        return _bottle(extents, params)
+    if shape == "ring":
+        return _ring(extents, params)
+    if shape == "peg_board":
+        return _peg_board(extents, params)
     if shape in ("cabinet", "button"):
         return _fixture_union(build_fixture(shape, extents, params))
     raise ValueError(f"unknown shape class {shape!r} (known: {', '.join(SHAPES)})")

@@ -21,9 +21,11 @@ import pybullet as p
 
 from unimanip.geometry import invert, pose, quat_xyzw
 from unimanip.robots import RobotSpec, get_robot
+from unimanip.sim.camera import hand_eye_error
 from unimanip.sim.config import SimConfig
 from unimanip.sim.faults import FaultInjector
-from unimanip.sim.objects import ObjectSpec, fixture_links, load_object_library, spawn_object
+from unimanip.sim.objects import (ObjectSpec, fixture_links, load_object_library, spawn_fill,
+                                  spawn_object)
 from unimanip.sim.placement import place_objects
 from unimanip.sim.scene import Scene
 
@@ -32,6 +34,8 @@ log = logging.getLogger(__name__)
 FINGER_STOPPED_MPS = 0.002
 """Finger speed below which a closing gripper counts as settled on an object, m/s."""
 TABLE_THICKNESS_M = 0.04
+MIN_LATERAL_FRICTION = 0.05
+"""Floor of an object's lateral friction under ``SimConfig.friction_spread`` (dimensionless)."""
 
 
 @dataclass
@@ -87,6 +91,10 @@ class SimWorld:
         """Bodies the weld assist must not weld until the gripper next opens (a slipped grasp)."""
         self.fault_log: list[dict] = []
         """What the fault injector did (kind, sim time, details): simulator side only."""
+        self.perturbation_log: dict = {}
+        """The episode's drawn perturbations, simulator side only: ``calibration_error``
+        (translation_m / rotation_rad vectors in the optical frame, their norms) and
+        ``friction`` (per instance id: factor, lateral_friction). Empty when none is on."""
         try:
             self._build()
         except Exception:
@@ -95,6 +103,20 @@ class SimWorld:
         # Faults draw from their own stream: a fault-free world is unchanged by them.
         fault_rng = np.random.default_rng([seed, zlib.crc32(scene.name.encode()), 0xFA17])
         self.faults = FaultInjector(self, self.config.faults, fault_rng)
+        # The wrist camera's hand-eye calibration error, fixed for the episode, from its
+        # own stream like the faults'.
+        calib_rng = np.random.default_rng([seed, zlib.crc32(scene.name.encode()), 0xCA11B])
+        self.camera_error_T = hand_eye_error(calib_rng, self.config.calibration_error_m,
+                                             self.config.calibration_error_rad)
+        """(4, 4) ``nominal_T_true`` of the wrist camera's optical frame (identity: none)."""
+        if self.config.calibration_error_m > 0 or self.config.calibration_error_rad > 0:
+            rotvec = _rotation_vector(self.camera_error_T[:3, :3])
+            self.perturbation_log["calibration_error"] = {
+                "translation_m": [round(float(v), 6) for v in self.camera_error_T[:3, 3]],
+                "rotation_rad": [round(float(v), 6) for v in rotvec],
+                "translation_norm_m": round(float(np.linalg.norm(self.camera_error_T[:3, 3])), 6),
+                "rotation_angle_rad": round(float(np.linalg.norm(rotvec)), 6)}
+            log.info("wrist camera calibration error: %s", self.perturbation_log["calibration_error"])
 
     # -- construction -------------------------------------------------------------
 
@@ -120,6 +142,14 @@ class SimWorld:
                 obj.links = fixture_links(c, body)
                 q0 = self.scene.placement_of(placed.instance_id).joint_m or 0.0
                 p.resetJointState(body, obj.joint, q0, physicsClientId=c)
+            else:
+                self._spread_friction(obj)
+        # Loose contents (water drops) by the vessel's instance id: pybullet body ids, ground
+        # truth like the objects; they are no SimObject (nothing grasps or welds them).
+        self.particles: dict[str, list[int]] = {
+            o.instance_id: spawn_fill(c, o.fill, self.objects[o.instance_id].spec,
+                                      self.object_pose(o.instance_id))
+            for o in self.scene.objects if o.fill is not None}
         self.settle(self.config.settle_s)
         for obj in self.objects.values():
             obj.initial_T = self.body_pose(obj.body_id)
@@ -140,6 +170,26 @@ class SimWorld:
         floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.floor_id = p.createMultiBody(0, floor, -1, [0, 0, -0.75], physicsClientId=c)
         return body
+
+    def _spread_friction(self, obj: SimObject) -> None:
+        """Multiply a movable object's lateral friction by its seeded factor in [1 - s, 1 + s].
+
+        pybullet multiplies the two bodies' coefficients at a contact, so scaling the
+        object's own scales all its contacts (table, pads, other objects) alike. Each
+        object draws from its own stream (seed, scene, instance id): adding an object
+        does not change the others' factors, and placement draws are untouched.
+        """
+        s = self.config.friction_spread
+        if s <= 0:
+            return
+        rng = np.random.default_rng([self.seed, zlib.crc32(self.scene.name.encode()), 0xF81C,
+                                     zlib.crc32(obj.instance_id.encode())])
+        factor = float(rng.uniform(1.0 - s, 1.0 + s))
+        mu = max(obj.spec.lateral_friction * factor, MIN_LATERAL_FRICTION)
+        p.changeDynamics(obj.body_id, -1, lateralFriction=mu, physicsClientId=self.client)
+        self.perturbation_log.setdefault("friction", {})[obj.instance_id] = {
+            "factor": round(factor, 6), "lateral_friction": round(mu, 6)}
+        log.debug("friction of %s x%.3f -> %.3f", obj.instance_id, factor, mu)
 
     def _load_robot(self) -> None:
         c, spec = self.client, self.spec
@@ -216,6 +266,20 @@ class SimWorld:
             return self.world_T_base()
         st = p.getLinkState(self.robot_id, link, computeForwardKinematics=True, physicsClientId=self.client)
         return pose(st[4], st[5])
+
+    def camera_pose(self) -> np.ndarray:
+        """(4, 4) TRUE world pose of the wrist camera's optical frame (ground truth).
+
+        The camera link's pose ⊕ the calibration error (``camera_error_T``): where the
+        wrist images are rendered from. The agent never gets it; it gets
+        :meth:`reported_camera_pose`.
+        """
+        return self.link_pose(self.camera_link) @ self.camera_error_T
+
+    def reported_camera_pose(self) -> np.ndarray:
+        """(4, 4) world pose of the wrist camera as the robot reports it: the nominal
+        camera frame of its URDF at the current joints (what a real robot knows)."""
+        return self.link_pose(self.camera_link)
 
     def world_T_base(self) -> np.ndarray:
         """(4, 4) pose of the robot's URDF base frame F_b in the world.
@@ -450,6 +514,13 @@ class SimWorld:
             self.close()
         except Exception:
             pass
+
+
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    """Axis-angle vector (axis × angle, radians) of a 3x3 rotation."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(R).as_rotvec()
 
 
 def yaw_of(T: np.ndarray) -> float:

@@ -144,3 +144,46 @@ objects:
     notes: >
       The cap (joint 'cap_joint', depression 0 to 10 mm) is held up by a weak spring;
       it is pressed when pushed down to its full travel.
+
+  # ---- pouring (lh09) and a ring on a pole (lh10); origins as in objects.yaml: the
+  # bottle and the ring at their centre, the peg board at its base
+  open_bottle:
+    category: bottle
+    colour: azure
+    rgba: [0.55, 0.80, 0.96, 1.0]
+    shape: bottle
+    material: plastic
+    role: manipulatable
+    extents_m: [0.048, 0.048, 0.13]    # a straight-sided toy bottle: 42 mm inside, open top
+    mass_kg: 0.040
+    aliases: [bottle, water bottle, open bottle, flask]
+    geometry: {floor_thickness_m: 0.006, wall_thickness_m: 0.003, segments: 16}
+    notes: >
+      No neck and no cap, so drops leave over the whole rim when it is tipped past
+      horizontal; held across its 48 mm by the 60 mm gripper. Scenes fill it with
+      water drops (objects[].fill).
+  green_ring:
+    category: ring
+    colour: green
+    rgba: [0.20, 0.68, 0.28, 1.0]
+    shape: ring
+    material: wood
+    role: manipulatable
+    extents_m: [0.052, 0.052, 0.022]   # a toy stacking ring lying flat: 37 mm hole
+    mass_kg: 0.020
+    aliases: [ring, stacking ring, donut, hoop, brick]
+    geometry: {wall_thickness_m: 0.007, segments: 16}
+  peg_board:
+    category: peg board
+    colour: white
+    rgba: [0.93, 0.92, 0.88, 1.0]
+    shape: peg_board
+    material: wood
+    role: container
+    extents_m: [0.26, 0.12, 0.08]      # plate 260 x 120 x 15 mm, pole top 80 mm up
+    mass_kg: 1.5                       # heavy: a ring or cube landing on it does not shove it
+    aliases: [base, pole, peg, base with a pole, stand, board]
+    geometry: {floor_thickness_m: 0.015, pole_radius_m: 0.010, pole_offset_m: 0.08}
+    notes: >
+      One 20 mm pole (a 12-sided prism, 65 mm above the plate) stands 80 mm along the
+      plate's local +x from its centre; the rest of the plate is a free support surface.

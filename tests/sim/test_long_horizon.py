@@ -1,4 +1,5 @@
-"""The long-horizon suite: drawers, a button, sorting and breakfast (paper Table VI).
+"""The long-horizon suite: drawers, a button, sorting, breakfast, pouring, a ring on a
+pole (paper Table VI).
 
 Every task's scripted oracle solves it through the Embodiment, doing nothing fails
 every judge, and the judges read the fixtures' joints and each goal separately.
@@ -7,15 +8,18 @@ more seeds with the family-specific checks.)
 """
 
 import copy
+import zlib
 
 import numpy as np
 import pybullet as p
 import pytest
 
 from unimanip.errors import SceneError
+from unimanip.robots import get_robot
 from unimanip.sim.episode import judge_idle_episode, run_oracle_episode
 from unimanip.sim.judge import CLOSED_MAX_M, OPEN_MIN_M, judge
 from unimanip.sim.objects import load_object_library, set_fixture_drive
+from unimanip.sim.placement import place_objects
 from unimanip.sim.scene import TaskFamily, named_scenes, parse_scene
 from unimanip.sim.shapes import CABINET_HANDLE_BAR_M, CABINET_HANDLE_STANDOFF_M
 from unimanip.sim.world import SimWorld
@@ -26,8 +30,9 @@ LONG_HORIZON = sorted(n for n, s in named_scenes().items() if s.suite == "long-h
 def test_the_suite_has_every_task():
     families = {named_scenes()[n].task.family for n in LONG_HORIZON}
     assert families == {TaskFamily.OPEN_DRAWER, TaskFamily.CLOSE_DRAWER,
-                        TaskFamily.PRESS_BUTTON, TaskFamily.MULTI_PLACE}
-    assert {"lh04_sort_trash", "lh05_prepare_breakfast", "lh06_sort_breads"} <= set(LONG_HORIZON)
+                        TaskFamily.PRESS_BUTTON, TaskFamily.MULTI_PLACE, TaskFamily.POUR}
+    assert {"lh04_sort_trash", "lh05_prepare_breakfast", "lh06_sort_breads",
+            "lh09_pour_water", "lh10_insert_bricks"} <= set(LONG_HORIZON)
 
 
 @pytest.mark.slow
@@ -44,6 +49,8 @@ def test_oracle_solves_every_long_horizon_task(name, seed, small_config):
         assert m["goals_met"] == m["goals_total"] == len(scene.task.goals)
     elif scene.task.family is TaskFamily.PRESS_BUTTON:
         assert m["joint_max_m"] >= m["press_needed_m"] and m["joint_m"] < 0.002  # sprang back
+    elif scene.task.family is TaskFamily.POUR:
+        assert m["pour_fraction"] >= m["pour_min_fraction"] and m["particles_in_vessel"] <= 3
 
 
 @pytest.mark.parametrize("name", LONG_HORIZON)
@@ -189,3 +196,29 @@ def test_single_target_scenes_keep_their_fields():
     assert (trash.task.target, trash.task.container) == ("plastic_bottle", "blue_bin")
     assert trash.distractors == []
     assert np.isclose(named_scenes()["lh02_close_drawer"].placement_of("cabinet").joint_m, 0.12)
+
+
+@pytest.mark.parametrize("name", LONG_HORIZON)
+def test_every_long_horizon_scene_lays_out_on_twenty_seeds(name):
+    """Placement alone (no physics): every goal's objects within reach, none overlapping."""
+    scene = named_scenes()[name]
+    lib = load_object_library(extensions=True)
+    robot = get_robot(scene.robot)
+    for seed in range(20):
+        rng = np.random.default_rng([seed, zlib.crc32(scene.name.encode())])
+        placed = {o.instance_id: o for o in place_objects(scene, lib, robot, rng)}
+        for iid in scene.task.objects:
+            r = np.hypot(placed[iid].x_m, placed[iid].y_m)
+            assert robot.min_reach_m <= r <= robot.reach_m, (seed, iid)
+
+
+def test_a_bent_banana_is_held_at_the_middle_of_its_centreline():
+    banana = load_object_library(extensions=True)["banana"]
+    geom = banana.body_geometry()
+    x, y, z = geom.notes["grasp_point_m"]
+    assert x == 0.0 and z == 0.0
+    # Off the bounding-box centre into the bend, by half the bend (the sagitta).
+    assert y == pytest.approx(banana.geometry.bend_m / 2, abs=1e-6)
+    half_thick = banana.extents_m[2] / 2
+    lo, hi = geom.collision_aabb()
+    assert lo[1] < y - half_thick + 1e-6 and y + half_thick <= hi[1] + 1e-6
