@@ -325,7 +325,14 @@ class Agent:
         if reflection.action == "repair":
             budgets["repairs"][step] = attempts + 1
             new = [dict(o.model_dump(mode="json"), step=raw.get("step")) for o in reflection.repair]
-            plan = state["plan"][:state["pointer"]] + new + state["plan"][state["pointer"] + 1:]
+            rest = state["plan"][state["pointer"] + 1:]
+            old_id, new_id = _grasped(raw), next(
+                (g for g in (_grasped(o) for o in new) if g is not None), None)
+            if old_id and new_id and old_id != new_id:
+                # The repair picks the object up under its new id (re-perception found it
+                # elsewhere): the rest of the plan is about that same object.
+                rest = [_renamed(o, old_id, new_id) for o in rest]
+            plan = state["plan"][:state["pointer"]] + new + rest
             update.update(plan=plan, pending_repair={**record, "scene": self._scene_line()})
         elif reflection.action == "replan":
             budgets["replans"] += 1
@@ -649,3 +656,24 @@ def _validated(value, model):
     except ValidationError as exc:
         raise BrainOutputError(f"not a valid {model.__name__}: {exc.errors()[0]['msg']}",
                                raw=str(value)[:2000]) from None
+
+
+def _grasped(op: dict) -> Optional[str]:
+    """The object an op (a plan dict) is about: its first expectation's subject, or the
+    node of a grasp."""
+    for e in op.get("expect") or []:
+        if e.get("subject"):
+            return e["subject"]
+    args = op.get("args") or {}
+    return args.get("node") if args.get("grasp") else None
+
+
+def _renamed(op: dict, old: str, new: str) -> dict:
+    """A copy of plan op ``op`` with node id ``old`` replaced by ``new`` in its node
+    argument and its expectations."""
+    out = dict(op, args=dict(op.get("args") or {}))
+    if out["args"].get("node") == old:
+        out["args"]["node"] = new
+    out["expect"] = [{**e, **{k: new for k in ("subject", "reference") if e.get(k) == old}}
+                     for e in op.get("expect") or []]
+    return out

@@ -25,11 +25,10 @@ from unimanip.embodiment import Embodiment, Observation
 from unimanip.geometry import rotation_angle
 from unimanip.memory.sosg import SOSG, Relation, Role
 from unimanip.tools.base import ToolResult
+from unimanip.tools.motion_support import HOLD_MIN_OPENING_M
 
 log = logging.getLogger(__name__)
 
-HOLD_MIN_OPENING_M = 0.002
-"""A closed gripper reading below this holds nothing, metres."""
 POSE_TOL_M = 0.02
 POSE_TOL_RAD = 0.1
 _REL = {ExpectKind.IN: Relation.IN, ExpectKind.ON: Relation.ON, ExpectKind.NEAR: Relation.NEAR}

@@ -154,12 +154,17 @@ LOOK_HEIGHT_M = 0.40
 """Camera height of a closer look (before a grasp or a place, to verify), metres."""
 
 
+HOLD_MIN_OPENING_M = 0.002
+"""Finger opening under which the gripper holds nothing, metres (the tools' and the
+verifier's threshold)."""
+
+
 def follow_held(ctx, source: str) -> None:
     """Keep the held object's node where it hangs under the tcp now (its top
     ``ctx.held_hang_m`` ... its centre half its height lower), so that a later look
     matches it rather than a stale spot. Nothing for a held fixture (a handle): it does
     not move with the hand."""
-    from unimanip.memory.sosg import Role
+    from unimanip.memory.sosg import ROBOT_ID, Relation, Role
 
     if not ctx.holding or ctx.holding not in ctx.sosg:
         return
@@ -167,6 +172,15 @@ def follow_held(ctx, source: str) -> None:
     if node.role in (Role.ARTICULATED, Role.FIXTURE):
         return
     obs = ctx.body.state()
+    if obs.gripper_opening_m < HOLD_MIN_OPENING_M:
+        # The fingers met: it fell on the way. Where it lies is unknown until perception
+        # finds it again, so the node is gone rather than hanging under the hand.
+        ctx.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
+        ctx.sosg.mark_absent(node.id, obs.stamp_s, source=source)
+        ctx.log(f"{node.id} is no longer between the fingers")
+        ctx.holding = None
+        ctx.held_hang_m = 0.0
+        return
     T = node.pose.copy()
     T[:3, 3] = obs.base_T_tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m - node.kinematic.extents_m[2] / 2]
     ctx.sosg.update_pose(node.id, T, obs.stamp_s, source=source)

@@ -31,9 +31,9 @@ from unimanip.geometry import top_down
 from unimanip.memory.sosg import ROBOT_ID, Node, Part, Relation, Role
 from unimanip.motion.occupancy import ExclusionBox
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
-from unimanip.tools.motion_support import (box_corners, follow_held, frames_seeing, in_view,
-                                           look_down_at, planning_failure, trajectory_failure,
-                                           yaws_by_margin)
+from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, follow_held,
+                                           frames_seeing, in_view, look_down_at,
+                                           planning_failure, trajectory_failure, yaws_by_margin)
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -43,7 +43,6 @@ APERTURE_MARGIN_M = 0.03
 """How much wider than the object the fingers open before a grasp, metres."""
 PLACE_DROP_M = 0.012
 """Gap between the held object's bottom and the surface it is released onto, metres."""
-HOLD_MIN_OPENING_M = 0.002
 PART_OPENING_M = 0.045
 """Finger opening around a handle bar (a 2 cm bar, a 5 cm standoff behind it), metres."""
 PART_GRIP_DEPTH_M = 0.012

@@ -159,6 +159,14 @@ class RuleBrain:
                 extra["aperture_m"] = round(min(0.06, obj.kinematic.aperture_m + 0.015), 4)
             ops = [grasp_op(obj, why=f"repair ({strategy}): grasp {obj.id} where it lies", **extra)]
             release = op if args.get("release") else _next_release(request)
+            let_go = op.tool == "operate" and args.get("gripper") == "open"
+            ref = next((e.reference for e in op.expect if e.reference), None)
+            if release is None and let_go and ref is not None:
+                # An insert that missed: above the opening again, then the same way down.
+                ops.append(Op(tool="move_to", args={"node": ref}, why=f"above {ref} again"))
+                release = op
+            elif release is None and op.tool == "move_to" and not is_grasp:
+                release = op   # dropped on the way: carry it there again
             if release is not None:
                 r = release.model_copy(deep=True)
                 r.expect = [e.model_copy(update={"subject": obj.id}) if e.subject == _subject(op)
@@ -182,9 +190,15 @@ def release_op(obj: Node, ref: Node, relation: str, why: str = "") -> Op:
                       Expect(kind=ExpectKind.RELEASED)], why=why)
 
 
+def _carry_op(obj: Node, ref: Node) -> Op:
+    """Over ``ref`` with ``obj`` in hand (still held on arrival: a slip shows here)."""
+    return Op(tool="move_to", args={"node": ref.id},
+              expect=[Expect(kind=ExpectKind.HOLDING, subject=obj.id)], why=f"above {ref.id}")
+
+
 def _insert_ops(obj: Node, ref: Node) -> list[Op]:
     """Insert: above the opening, straight down 8 cm, let go (the slot guides it in)."""
-    return [Op(tool="move_to", args={"node": ref.id}, why=f"above {ref.id}"),
+    return [_carry_op(obj, ref),
             Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -0.08], "gripper": "open"},
                expect=[Expect(kind=ExpectKind.IN, subject=obj.id, reference=ref.id)],
                why=f"lower {obj.id} into {ref.id} and let go")]
@@ -192,7 +206,7 @@ def _insert_ops(obj: Node, ref: Node) -> list[Op]:
 
 def _pour_ops(obj: Node, ref: Node) -> list[Op]:
     """Pour: above the receiver, tilt the held vessel about the gripper's x axis, tilt back."""
-    return [Op(tool="move_to", args={"node": ref.id}, why=f"above {ref.id}"),
+    return [_carry_op(obj, ref),
             Op(tool="operate", args={"frame": "ee", "r": [2.0, 0.0, 0.0]}, why="tilt to pour"),
             Op(tool="operate", args={"frame": "ee", "r": [-2.0, 0.0, 0.0]}, why="tilt back")]
 
