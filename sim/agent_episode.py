@@ -61,6 +61,9 @@ class AgentEpisode:
     """The agent's own time per node visit (:meth:`Agent.overhead_ms_per_node`)."""
     fault_log: list[dict[str, Any]] = field(default_factory=list)
     """What the simulator injected (simulator side; the agent never saw it)."""
+    perturbation_log: dict[str, Any] = field(default_factory=dict)
+    """The drawn calibration error and friction factors (simulator side; never seen by
+    the agent): ``SimWorld.perturbation_log``."""
     ground_truth_perception: bool = False
     out_dir: Optional[str] = None
     trace: list[dict[str, Any]] = field(default_factory=list)
@@ -81,7 +84,8 @@ class AgentEpisode:
              "sim_time_s": round(self.sim_time_s, 3),
              "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()},
              "overhead_ms_per_node": round(self.overhead_ms_per_node, 3),
-             "fault_log": self.fault_log, "out_dir": self.out_dir}
+             "fault_log": self.fault_log, "perturbation_log": self.perturbation_log,
+             "out_dir": self.out_dir}
         if with_trace:
             d["trace"] = self.trace
         return d
@@ -158,6 +162,7 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
             timings_ms=dict(agent.timings_ms),
             overhead_ms_per_node=agent.overhead_ms_per_node(),
             fault_log=list(getattr(world, "fault_log", [])),
+            perturbation_log=dict(getattr(world, "perturbation_log", {})),
             ground_truth_perception=pipeline.ground_truth,
             out_dir=str(out) if out is not None else None, trace=state.get("trace", []))
         if out is not None:

@@ -31,6 +31,8 @@ class EpisodeResult:
     steps: list[str] = field(default_factory=list)
     failure: str = ""
     video: Optional[str] = None
+    perturbation_log: dict = field(default_factory=dict)
+    """The world's drawn perturbations (``SimWorld.perturbation_log``)."""
 
     def to_dict(self) -> dict:
         return {
@@ -38,6 +40,7 @@ class EpisodeResult:
             "success": self.success, "judge": self.judge.to_dict(),
             "sim_time_s": round(self.sim_time_s, 3), "wall_time_s": round(self.wall_time_s, 3),
             "failure": self.failure, "steps": self.steps, "video": self.video,
+            "perturbation_log": self.perturbation_log,
         }
 
 
@@ -73,6 +76,7 @@ def run_oracle_episode(scene: Scene, seed: int = 0, robot: Optional[str] = None,
             success=verdict.success, judge=verdict, sim_time_s=world.sim_time_s - t0,
             wall_time_s=time.perf_counter() - start, steps=report.steps, failure=report.failure,
             video=str(video_path) if video_path else None,
+            perturbation_log=dict(world.perturbation_log),
         )
 
 

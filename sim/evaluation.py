@@ -366,7 +366,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
                    message=res.failure or "oracle finished", trace=_oracle_trace(res.failure),
                    reflections=[], wall_time_s=round(res.wall_time_s, 3),
                    sim_time_s=round(res.sim_time_s, 3), timings_ms={}, fault_log=[],
-                   plan=list(res.steps))
+                   perturbation_log=res.perturbation_log, plan=list(res.steps))
         rec["perception"] = "ground truth"
         rec["brain"] = "scripted"
     else:
@@ -392,7 +392,8 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
                                                        "op")} for r in ep.reflections],
                    wall_time_s=round(ep.wall_time_s, 3), sim_time_s=round(ep.sim_time_s, 3),
                    timings_ms={k: round(v, 1) for k, v in ep.timings_ms.items()},
-                   fault_log=ep.fault_log, plan=[_op_text(o) for o in ep.plan])
+                   fault_log=ep.fault_log, perturbation_log=ep.perturbation_log,
+                   plan=[_op_text(o) for o in ep.plan])
         rec["perception"] = ep.perception + (" (ground truth)" if ep.ground_truth_perception else "")
     rec["partial_success"] = metrics.partial_success(rec)
     rec["distractor_grasped"] = metrics.distractor_grasped(rec)

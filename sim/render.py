@@ -92,7 +92,10 @@ class VideoRecorder:
 
     def capture(self) -> None:
         third = self.camera.render_rgb(self.camera_T)
-        wrist = self.wrist.render_rgb(self.world.link_pose(self.wrist_link))
+        # Where the camera really is (the calibration error included), as the agent saw.
+        wrist = self.wrist.render_rgb(self.world.camera_pose()
+                                      if self.wrist_link == self.world.camera_link
+                                      else self.world.link_pose(self.wrist_link))
         self.frames.append(side_by_side(third, wrist))
 
     def save(self, path: Path) -> Path:

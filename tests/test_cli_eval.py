@@ -211,3 +211,21 @@ def test_a_two_task_two_trial_eval_writes_everything_and_resumes(tmp_path):
     assert second_s < first_s / 2, (first_s, second_s)
     assert len((out / "results.jsonl").read_text().splitlines()) == 4
     assert json.loads((out / "results.json").read_text())["runs"][0]["sr"] == run["sr"]
+
+
+def test_no_perturb_turns_the_standard_perturbations_off(tmp_path):
+    cmd = [str(EXE), "eval", "--suite", "long-horizon", "--task", "lh03", "--trials", "1",
+           "--agent", "oracle", "--out", str(tmp_path / "a"), "--json"]
+    on = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    off = json.loads(subprocess.run(cmd[:-3] + ["--out", str(tmp_path / "b"), "--json",
+                                                "--no-perturb"],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert on["perturbations"]["friction_spread"].startswith("SimConfig.friction_spread=0.2")
+    assert off["perturbations"]["friction_spread"].startswith("off")
+    saved = json.loads((tmp_path / "b" / "results.json").read_text())
+    assert saved["config"]["perturb"] is False
+    rec = [json.loads(line) for line in (tmp_path / "a" / "results.jsonl").read_text().splitlines()]
+    friction = rec[0]["perturbation_log"]["friction"]
+    assert "button" not in friction   # a fixture keeps its friction
+    assert all(0.8 <= f["factor"] <= 1.2 for f in friction.values()) and friction
+    assert "calibration_error" not in rec[0]["perturbation_log"]   # the oracle: none

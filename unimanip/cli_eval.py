@@ -66,6 +66,9 @@ def eval_cmd(
                                            "prefixes, e.g. vla01,vla12)."),
         faults: str = typer.Option("standard", help="standard (the seeded fault mix), none, or "
                                    "faults for every episode (e.g. grasp_slip)."),
+        perturb: bool = typer.Option(True, "--perturb/--no-perturb", help="The standard "
+                                     "perturbations: 5 mm wrist-camera calibration error, "
+                                     "+-20 % friction spread."),
         memory: bool = typer.Option(False, help="Use the experience memory across episodes "
                                     "(trials become dependent; runs with one worker)."),
         memory_dir: Optional[Path] = typer.Option(None, help="Experience memory folder (default "
@@ -98,7 +101,7 @@ def eval_cmd(
         perception=perception, seed=seed, size=_image_size(size), faults=faults,
         tasks=_list(task) or None, use_memory=memory,
         memory_dir=str(memory_dir or (out_dir / "memory")) if memory else None,
-        episode_dirs=episode_dirs, record_video=video and episode_dirs)
+        episode_dirs=episode_dirs, record_video=video and episode_dirs, perturb=perturb)
     jobs, missing = evaluation.build_jobs(spec)
     for s in missing:
         err.print(f"[yellow]suite {s}: no scenes yet; skipped[/] (a suite is the named scenes "
@@ -116,9 +119,10 @@ def eval_cmd(
                "episodes_run": run.ran - len(run.errors), "episodes_reused": run.reused,
                "errors": [{"key": e["key"], "error": e["error"]} for e in run.errors],
                "crashed": [{"key": r["key"], "error": r.get("error")} for r in crashed],
-               "missing_suites": missing, "perturbations": evaluation.perturbations(faults),
+               "missing_suites": missing, "perturbations": evaluation.perturbations(faults, perturb),
                "config": {"brain": brain, "perception": perception, "size": size, "seed": seed,
-                          "trials": trials, "faults": faults, "memory": memory}}
+                          "trials": trials, "faults": faults, "memory": memory,
+                          "perturb": perturb}}
     files = eval_report.write_results(out_dir, summary, run.records)
     tables = eval_report.suite_tables(runs) if runs else []
     (out_dir / "tables.txt").write_text(eval_report.tables_text(tables))
