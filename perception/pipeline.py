@@ -54,6 +54,9 @@ class PerceptionConfig:
     """A mask with fewer valid depth points than this gives no 3-D estimate."""
     border_px: int = 2
     """A mask this close to the image border is *truncated* (the object runs out of view)."""
+    robot_clearance_m: float = 0.12
+    """A detection whose centre is this near the base frame's z axis (horizontally) is the
+    robot's own base or arm seen from the wrist, not an object on the table, metres."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.score_threshold <= 1.0:
@@ -156,6 +159,11 @@ class Perception:
                     result.rejected.append(prop)
                     continue
                 geom = object_geometry(points, rgb)
+            if float(np.hypot(*geom.centroid_m[:2])) < cfg.robot_clearance_m:
+                prop.attributes["rejected"] = (f"centre {np.hypot(*geom.centroid_m[:2]):.2f} m "
+                                               "from the robot's base axis: the robot itself")
+                result.rejected.append(prop)
+                continue
             # Cut off by the image border, or partly hidden (the backend says: behind the
             # gripper's fingers): either way only part of the object is in view.
             truncated = _touches_border(mask, cfg.border_px) or bool(prop.attributes.get("occluded"))
@@ -261,7 +269,7 @@ class Perception:
         return best if best_overlap >= 0.5 else None
 
 
-TOP_FACE_BAND_M = 0.008
+TOP_FACE_BAND_M = 0.005
 """Points within this of an articulated object's top make its top face, metres."""
 
 

@@ -34,6 +34,10 @@ from unimanip.serialise import json_default
 
 log = logging.getLogger(__name__)
 
+JUDGE_SETTLE_S = 1.0
+"""Simulated time the scene is left to come to rest after the agent stops and before the
+physics judge looks, seconds (the oracle episodes' scenes are at rest by construction)."""
+
 
 @dataclass
 class AgentEpisode:
@@ -150,6 +154,10 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
             state = dict(agent.last_state() or {})
             state.update(status="interrupted", message="stopped by the user (Ctrl-C); the "
                          f"trace up to the last finished node is kept (run {agent.thread_id})")
+        # Judge the scene at rest, not mid-fall: a released object may still be dropping
+        # into its container when an open-loop agent stops. Robot time, not the agent's.
+        sim_end = world.sim_time_s
+        world.settle(JUDGE_SETTLE_S)
         verdict = judge(world)
         episode = AgentEpisode(
             scene=scene.name, seed=seed, robot=world.spec.name, command=command,
@@ -158,7 +166,7 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
             status=state.get("status", "failed"), message=state.get("message", ""),
             plan=state.get("plan", []), nodes_visited=state.get("nodes_visited", []),
             reflections=state.get("reflections", []),
-            wall_time_s=time.perf_counter() - start, sim_time_s=world.sim_time_s - t0,
+            wall_time_s=time.perf_counter() - start, sim_time_s=sim_end - t0,
             timings_ms=dict(agent.timings_ms),
             overhead_ms_per_node=agent.overhead_ms_per_node(),
             fault_log=list(getattr(world, "fault_log", [])),
