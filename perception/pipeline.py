@@ -34,6 +34,7 @@ from unimanip.errors import ConfigError
 from unimanip.memory.sosg import SOSG, Physical, Role
 from unimanip.perception.geometry import masked_points, object_geometry
 from unimanip.perception.parts import attach_parts, bar_like
+from unimanip.perception.rings import fold_rings_and_poles
 from unimanip.perception.types import Detector, ObjectGeometry, Proposal
 
 log = logging.getLogger(__name__)
@@ -117,6 +118,7 @@ class Perception:
         for i, frame in enumerate(frames):
             self._one(frame, queries, result, i)
         stamp = frames[-1].stamp_s if frames else 0.0
+        fold_rings_and_poles(self, frames, result)   # rings, and poles into their boards
         bars = {d.node_id for d in result.detections if bar_like(d.geometry)}
         owner = attach_parts(graph, stamp, handle_candidates=bars)
         for d in result.detections:   # a handle's detections now belong to its cabinet

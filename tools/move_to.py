@@ -30,10 +30,13 @@ from unimanip.errors import PlanningError
 from unimanip.geometry import top_down
 from unimanip.memory.sosg import ROBOT_ID, Node, Part, Relation, Role
 from unimanip.motion.occupancy import ExclusionBox
+from unimanip.perception.rings import POLE_MAX_WIDTH_M, free_spot, pole_part, threads
+from unimanip.motion.trajectory import smoothstep_move
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
 from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, follow_held,
                                            frames_seeing, in_view, look_down_at,
                                            planning_failure, trajectory_failure, yaws_by_margin)
+from unimanip.tools.operate import straight_trajectory
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -58,6 +61,13 @@ PART_SPEED_SCALE = 0.15
 """A gripper closed to less than this holds nothing, metres."""
 SHALLOW_CONTAINER_M = 0.04
 """Containers lower than this (plates) are placed onto their top, deeper ones into them."""
+LEAN_APPROACH_CLEARANCE_M = 0.03
+"""A leaning grasp comes straight down from the transit height, or from higher so that
+the fingertips start at least this far above the object's top, metres."""
+PALM_BELOW_TOP_M = 0.045
+"""A tall object is grasped with the tcp at least this high below its top, metres: the
+palm, 5 cm behind the tcp, then stays 5 mm above it (a bottle's rim). Objects up to
+9 cm tall are grasped at mid height, as perception proposes."""
 
 
 class MoveToArgs(BaseModel):
@@ -78,11 +88,19 @@ class MoveToArgs(BaseModel):
                            description="Grasp this much lower than the default, metres.")
     yaw_rad: Optional[float] = Field(None, ge=-2 * math.pi, le=2 * math.pi,
                                      description="Gripper heading override, radians.")
+    lean_rad: float = Field(
+        0.0, ge=-1.0, le=1.0, description="With grasp: tilt of the approach axis off straight "
+        "down, turning the gripper about the fingers' closing axis (its y), radians; the pads "
+        "still lie flat against the object. For a vessel to be tipped far over later (pour): "
+        "the wrist cannot tip the gripper that far from straight down. The heading and a "
+        "half turn from it are tried (the object leans the same way in the hand).")
 
     @model_validator(mode="after")
     def _one_action(self) -> "MoveToArgs":
         if self.grasp and self.release:
             raise ValueError("grasp and release cannot both be set in one move_to")
+        if self.lean_rad and not self.grasp:
+            raise ValueError("lean_rad tilts a grasp; set grasp=true or leave lean_rad out")
         if any(abs(v) > 0.15 or not math.isfinite(v) for v in self.offset_m):
             raise ValueError("offset_m components must be finite and within +-0.15 m")
         return self
@@ -140,14 +158,21 @@ class MoveTo(Tool):
                                   "not_found", moved=True)
             node = ctx.sosg.get(args.node)
         goal = self.grasp_pose(node, ctx, args)
-        goals = [goal] if args.yaw_rad is not None else \
-            [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
+        if args.lean_rad:
+            goals = self._lean_goals(node, goal, args.lean_rad, ctx)
+        else:
+            goals = [goal] if args.yaw_rad is not None else \
+                [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
         width = args.aperture_m or node.kinematic.aperture_m
         ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
         corners = box_corners(node.position_m, node.kinematic.extents_m)
         views = ([obs] if obs is not None else []) + frames_seeing(ctx.frames, corners, k=2)
         exclude = [_node_box(node, margin_m=0.015)]
-        goal, res = _first_that_plans(ctx, goals, "to the grasp", views, exclude, ctx.speed_scale)
+        if args.lean_rad:
+            goal, res = self._lean_in(ctx, node, goals, views, exclude)
+        else:
+            goal, res = _first_that_plans(ctx, goals, "to the grasp", views, exclude,
+                                          ctx.speed_scale)
         if res is not None:
             return res
         closed = ctx.body.set_gripper(0.0, force_n=40.0)
@@ -179,6 +204,56 @@ class MoveTo(Tool):
         # later look matches it rather than a stale spot on the table.
         follow_held(ctx, self.name)
         return ToolResult(True, f"grasped {node.id}", data=data, moved=True)
+
+    def _lean_goals(self, node: Node, goal: np.ndarray, lean_rad: float,
+                    ctx: ToolContext) -> list[np.ndarray]:
+        """Leaning grasp poses: ``goal``'s heading and a half turn from it (the pads close
+        the same way, and the object leans the same way in the hand; the lean only
+        mirrors in the world), the one whose start above the object keeps the joints
+        farthest from their limits first."""
+        yaw = math.atan2(goal[1, 0], goal[0, 0])
+        above = (goal[0, 3], goal[1, 3], _lean_above_z(node, ctx))
+        yaws = yaws_by_margin(ctx.planner, above, [yaw, yaw + math.pi],
+                              ctx.body.state().joint_positions) or [yaw, yaw + math.pi]
+        return [leaning(top_down(goal[:3, 3], y), lean_rad) for y in yaws]
+
+    def _lean_in(self, ctx: ToolContext, node: Node, goals: list[np.ndarray],
+                 views: list[Observation], exclude):
+        """A leaning grasp: over the object, upright at the heading the hand has now; turn
+        there to the grasp's heading; then straight down around the object, leaning on
+        the way. (The planner's dock comes in along the approach axis, which, leaning,
+        would sweep the fingers and palm sideways across the object's top; and its
+        waypoints, 2 cm apart, cannot turn the wrist far on a short path.) The turn is
+        tried for each of ``goals`` in turn. Returns (goal, failure or None) as
+        :func:`_first_that_plans`."""
+        z = _lean_above_z(node, ctx)
+        x, y = goals[0][:2, 3]
+        now = ctx.body.state().base_T_tcp
+        over = top_down((x, y, z), math.atan2(now[1, 0], now[0, 0]))
+        _, res = _first_that_plans(ctx, [over], "above the grasp", views, exclude,
+                                   ctx.speed_scale)
+        if res is not None:
+            return goals[0], res
+        last: Optional[PlanningError] = None
+        for goal in goals:
+            state = ctx.body.state()
+            turned = top_down((x, y, z), math.atan2(goal[1, 0], goal[0, 0]))
+            try:
+                trajectory = straight_trajectory(ctx, state.joint_positions, state.base_T_tcp,
+                                                 turned, ctx.speed_scale)
+            except PlanningError as exc:
+                last = exc
+                continue
+            res = ctx.body.follow_joint_trajectory(trajectory, stop_on_contact=True)
+            ctx.log(f"turn to the grasp heading: {res.status.value} {res.message}".strip())
+            if not res.reached:
+                return goal, ToolResult(False, f"motion 'turn to the grasp heading' ended with "
+                                        f"{res.status.value}: {res.message}",
+                                        trajectory_failure(res), {"contacts": res.contacts},
+                                        moved=True)
+            return goal, _move(ctx, goal, "down around the object, leaning", None, exclude,
+                               ctx.speed_scale * 0.5, straight=True)
+        raise last  # type: ignore[misc]
 
     def _grasp_part(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
         """Grasp a fixture's handle part where perception put its grasp frame: from
@@ -244,6 +319,9 @@ class MoveTo(Tool):
         base = node.kinematic.grasp_T if node.kinematic.grasp_T is not None else \
             top_down(node.position_m, node.kinematic.yaw_rad)
         p = base[:3, 3] + np.asarray(args.offset_m)
+        # High enough on a tall object for the palm to clear its top.
+        top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
+        p[2] = max(p[2], top - PALM_BELOW_TOP_M)
         p[2] -= args.lower_m
         p[2] = max(p[2], spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
         if args.yaw_rad is not None:
@@ -253,7 +331,7 @@ class MoveTo(Tool):
             # Round and square things close the same way a quarter turn on.
             symmetric = math.pi / 2 if _square(node) else math.pi
             yaw = natural_yaw(p[:2], yaw, symmetric)
-        return top_down(p, yaw)
+        return leaning(top_down(p, yaw), args.lean_rad)
 
     def _grasp_yaws(self, node: Node, goal: np.ndarray, ctx: ToolContext) -> list[float]:
         """The grasp's symmetric headings, those whose arm configuration keeps the joints
@@ -289,6 +367,12 @@ class MoveTo(Tool):
         views = ([look] if look is not None else []) + \
             frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m), k=2)
         exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
+        pole = pole_part(node) if args.relation == "on" else None
+        if pole is not None:   # the pole is part of the target, as its plate is
+            exclude.append(_pole_box(node, pole, margin_m=0.01))
+        # A ring let go over a pole slides down it onto the board.
+        rest_z = float(node.position_m[2] + node.kinematic.extents_m[2] / 2) \
+            if pole is not None and threads(held) else surface_z
         q_now = ctx.body.state()
         yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
         goals = []
@@ -306,7 +390,7 @@ class MoveTo(Tool):
         goal, res = _first_that_plans(ctx, goals, f"carry to {node.id}", views, exclude,
                                       ctx.carry_speed_scale)
         xy = goal[:2, 3]
-        data = {"place_T": goal.tolist(), "surface_z_m": surface_z}
+        data = {"place_T": goal.tolist(), "surface_z_m": rest_z}
         if res is not None:
             res.data.update(data)
             return res
@@ -318,7 +402,7 @@ class MoveTo(Tool):
         if before >= HOLD_MIN_OPENING_M:
             # Where it should now rest; the verifier's look confirms or corrects it.
             rest_T = held.pose.copy()
-            rest_T[:3, 3] = [xy[0], xy[1], surface_z + held.kinematic.extents_m[2] / 2]
+            rest_T[:3, 3] = [xy[0], xy[1], rest_z + held.kinematic.extents_m[2] / 2]
             ctx.sosg.update_pose(placed, rest_T, ctx.body.state().stamp_s, source=self.name)
         up = goal.copy()
         up[2, 3] = max(TRANSIT_Z_M, z)
@@ -335,9 +419,18 @@ class MoveTo(Tool):
 
     def place_spots(self, args: MoveToArgs, node: Node, held: Node, ctx: ToolContext,
                     frames: list[Observation]) -> tuple[list[np.ndarray], float]:
-        """Release points xy (F_b), best first, and the height of the surface under them."""
+        """Release points xy (F_b), best first, and the height of the surface under them
+        (for a ring going over a pole: the pole's top)."""
         top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
         xy = node.position_m[:2] + np.asarray(args.offset_m[:2])
+        pole = pole_part(node)
+        if args.relation == "on" and pole is not None:
+            # A peg board: a ring goes down over its pole (released just above the pole's
+            # top, centred on its axis: the tcp holds the ring at its centre), anything
+            # else onto the free part of the board, away from the pole.
+            if threads(held):
+                return [pole.pose[:2, 3] + np.asarray(args.offset_m[:2])], float(pole.pose[2, 3])
+            return [free_spot(node) + np.asarray(args.offset_m[:2])], top
         if args.relation == "on":
             return [xy], top
         if args.relation == "in":
@@ -397,6 +490,23 @@ class MoveTo(Tool):
 # --------------------------------------------------------------------------- helpers
 
 
+def leaning(T: np.ndarray, lean_rad: float) -> np.ndarray:
+    """The tcp pose ``T`` turned about its own y axis (the fingers' closing axis) by
+    ``lean_rad``, about the tcp point: a top-down pose leaning (4x4, F_b)."""
+    if lean_rad == 0.0:
+        return T
+    c, s = math.cos(lean_rad), math.sin(lean_rad)
+    out = T.copy()
+    out[:3, :3] = T[:3, :3] @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return out
+
+
+def _lean_above_z(node: Node, ctx: ToolContext) -> float:
+    """Height of the tcp above an object where a leaning grasp starts down, metres."""
+    top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
+    return max(TRANSIT_Z_M, top + ctx.body.spec.fingertip_past_tcp_m + LEAN_APPROACH_CLEARANCE_M)
+
+
 def natural_yaw(xy, yaw: float, symmetric: float) -> float:
     """Of the symmetric equivalents of ``yaw``, the one nearest the radial heading.
 
@@ -424,6 +534,17 @@ def _edge_distance(node: Node, direction_rad: float) -> float:
     return 1.0 / max(abs(math.cos(phi)) / hx, abs(math.sin(phi)) / hy)
 
 
+def _pole_box(board: Node, pole: Part, margin_m: float) -> ExclusionBox:
+    """The space of a peg board's pole, from the board's bottom to the pole's top."""
+    bottom = float(board.position_m[2] - board.kinematic.extents_m[2] / 2)
+    top = float(pole.pose[2, 3])
+    T = np.eye(4)
+    T[:3, 3] = [pole.pose[0, 3], pole.pose[1, 3], (bottom + top) / 2]
+    half = POLE_MAX_WIDTH_M / 2 + margin_m
+    return ExclusionBox(T, (half, half, (top - bottom) / 2 + margin_m), drop_points=True,
+                        label=f"{board.id} {pole.name}")
+
+
 def _radius(node: Node) -> float:
     return float(np.hypot(*node.kinematic.extents_m[:2]) / 2)
 
@@ -447,6 +568,24 @@ def _lost(ctx: ToolContext) -> None:
         ctx.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
     ctx.holding = None
     ctx.held_hang_m = 0.0
+
+
+def _back_inside(ctx: ToolContext) -> Optional[ToolResult]:
+    """If a look left the tcp outside the planning workspace (over the robot's base, when
+    looking at something near it), go back to the observation pose in joint space: a
+    plan cannot start outside its map."""
+    T = ctx.body.state().base_T_tcp
+    occ = ctx.planner.config.occupancy
+    if np.all((T[:3, 3] >= occ.workspace_lower_m) & (T[:3, 3] <= occ.workspace_upper_m)):
+        return None
+    body = ctx.body
+    res = body.follow_joint_trajectory(smoothstep_move(
+        body.state().joint_positions, body.spec.observe_q, body.spec.velocity_limits,
+        ctx.speed_scale))
+    if res.reached:
+        return None
+    return ToolResult(False, f"back to the observation pose: {res.status.value} {res.message}",
+                      trajectory_failure(res), moved=True)
 
 
 def rise(ctx: ToolContext) -> Optional[ToolResult]:
@@ -483,6 +622,10 @@ def _move(ctx: ToolContext, goal: np.ndarray, what: str, view: Optional[Observat
     Planning errors propagate (nothing has moved for this segment)."""
     if ctx.should_stop():
         return ToolResult(False, "stopped by the user", "interrupted")
+    if not straight:
+        res = _back_inside(ctx)
+        if res is not None:
+            return res
     q = ctx.body.state().joint_positions
     motion = ctx.planner.plan(q, goal, speed, obs=view, exclude=exclude, straight=straight)
     ctx.motions.append({"what": what, "duration_s": float(motion.trajectory.times_s[-1]),

@@ -12,7 +12,9 @@ frame's x, y, z axes):
 
 The motion is a straight Cartesian line with Slerp orientations through the relaxed IK
 (the increments are short and usually in contact: pulling a handle, pressing a button),
-optionally followed by a gripper action. Every increment is bounded (0.4 m, pi rad).
+optionally followed by a gripper action. Every increment is bounded (0.4 m, pi rad). A
+large turn (a tilt to pour) is solved in segments of at most ``ROTATION_STEP_RAD``, each
+from where the last one ended, so the IK follows the arm's configuration through it.
 """
 
 from __future__ import annotations
@@ -25,12 +27,19 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from scipy.spatial.transform import Rotation
 
 from unimanip.errors import PlanningError
+from unimanip.motion.planner import PlannerConfig
+from unimanip.motion.trajectory import JointTrajectory, time_parameterise
 from unimanip.tools.base import Tool, ToolContext, ToolResult
 from unimanip.memory.sosg import ROBOT_ID, Relation
 from unimanip.tools.motion_support import follow_held, planning_failure, trajectory_failure
 
 MAX_TRANSLATION_M = 0.4
 MAX_ROTATION_RAD = math.pi
+ROTATION_STEP_RAD = 0.1
+"""Largest turn of the tcp planned as one straight segment, radians. One segment's IK
+targets are its two ends, and the planner refuses a joint step of more than 0.35 rad
+between targets; tipping the tcp far over, the wrist joints turn up to twice as fast
+as the tcp."""
 
 
 def _bounded(v: tuple[float, float, float], limit: float, what: str):
@@ -78,6 +87,30 @@ def increment(T_curr: np.ndarray, frame: str, t, r) -> np.ndarray:
     return out
 
 
+def straight_trajectory(ctx: ToolContext, q0, start_T: np.ndarray, goal_T: np.ndarray,
+                        speed: float) -> JointTrajectory:
+    """A joint trajectory moving the tcp along the straight line from ``start_T`` to
+    ``goal_T`` (4x4, F_b), turning uniformly (shortest arc). A turn of more than
+    :data:`ROTATION_STEP_RAD` is planned segment by segment, each from the joints where
+    the last one ended, and timed as one motion. Raises PlanningError."""
+    turn = Rotation.from_matrix(goal_T[:3, :3] @ start_T[:3, :3].T).as_rotvec()
+    n = math.ceil(float(np.linalg.norm(turn)) / ROTATION_STEP_RAD - 1e-9)
+    if n <= 1:
+        return ctx.planner.plan(q0, goal_T, speed, straight=True).trajectory
+    path = [np.asarray(q0, dtype=float)]
+    for k in range(1, n + 1):
+        s = k / n
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_rotvec(s * turn).as_matrix() @ start_T[:3, :3]
+        T[:3, 3] = (1 - s) * start_T[:3, 3] + s * goal_T[:3, 3]
+        segment = ctx.planner.plan(path[-1], T, speed, straight=True).trajectory
+        path += list(segment.positions[1:])
+    config = getattr(ctx.planner, "config", None) or PlannerConfig()
+    dof = len(path[0])
+    return time_parameterise(np.vstack(path), np.asarray(ctx.body.spec.velocity_limits),
+                             np.full(dof, config.acceleration_limit_radps2), speed)
+
+
 class Operate(Tool):
     name = "operate"
     description = ("Operation-oriented motion: move the gripper by a relative 6-DoF increment "
@@ -95,10 +128,11 @@ class Operate(Tool):
             return ToolResult(False, "stopped by the user", "interrupted", data)
         if np.linalg.norm(args.t) > 1e-6 or np.linalg.norm(args.r) > 1e-6:
             try:
-                motion = ctx.planner.plan(obs.joint_positions, goal, args.speed, straight=True)
+                trajectory = straight_trajectory(ctx, obs.joint_positions, obs.base_T_tcp, goal,
+                                                 args.speed)
             except PlanningError as exc:
                 return ToolResult(False, str(exc), planning_failure(exc), data)
-            res = body.follow_joint_trajectory(motion.trajectory, stop_on_contact=True)
+            res = body.follow_joint_trajectory(trajectory, stop_on_contact=True)
             follow_held(ctx, self.name)
             ctx.log(f"operate {args.frame} t={list(args.t)} r={list(args.r)}: {res.status.value}")
             if not res.reached:

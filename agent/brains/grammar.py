@@ -6,7 +6,8 @@ It covers the paper's command families and their sequences::
     clause   := PUT X REL Y          put/place/move/set/drop/bring/stack/sort X in/on/to Y
               | PICK X               pick up / grasp / grab / lift X
               | INSERT X into Y      insert / slide X into Y
-              | POUR X into Y        pour / empty X into Y
+              | POUR X into Y        pour / empty / tip X into Y; pour W from X into Y (X the
+                                     vessel)
               | PRESS X              press / push X            (a button)
               | OPEN X | CLOSE X     open / pull X open, close / shut / push X closed
     X        := phrase ("," phrase)* [("," | "and") phrase]      (a list: one clause each)
@@ -37,7 +38,7 @@ PUT_VERBS = ("put", "place", "move", "set", "drop", "bring", "transfer", "stack"
              "take", "sort")
 PICK_VERBS = ("pick up", "pick", "grasp", "grab", "lift", "hold")
 INSERT_VERBS = ("insert", "slide")
-POUR_VERBS = ("pour", "empty")
+POUR_VERBS = ("pour", "empty", "tip")
 PRESS_VERBS = ("press", "push")
 OPEN_VERBS = ("open", "pull open")
 CLOSE_VERBS = ("close", "shut", "push closed")
@@ -57,7 +58,8 @@ _SEP = re.compile(r"\s*(?:,?\s*and then\s+|,?\s*then\s+|;\s*|\.\s+|,\s*(?=(?:%s)
 _PRONOUNS = ("it", "that", "this", "them")
 
 FORMS = ("put/place/move X in/on/to/next to Y", "pick up X", "insert X into Y",
-         "pour X into Y", "press X", "open/close X", "sequences joined by 'then' or 'and'")
+         "pour X (or the water from X) into Y", "press X", "open/close X",
+         "sequences joined by 'then' or 'and'")
 
 
 class CommandParseError(UniManipError):
@@ -126,10 +128,19 @@ def _clauses(text: str) -> Optional[list[Clause]]:
         mm = re.fullmatch(rf"{verb}\s+(.+)", text)
         if mm and _is_object_phrase(mm.group(1)) and _relation_split(mm.group(1)) is None:
             return [Clause("press", _phrase(mm.group(1)), text=text, verb=verb)]
+    for verb in POUR_VERBS:
+        # "pour the water from the bottle into the bowl": what is poured is the vessel's
+        # contents; the vessel (the thing picked up and tipped) is the phrase after "from".
+        mm = re.fullmatch(rf"{verb}\s+(?:out\s+)?(?:(.+?)\s+)?(?:from|out of)\s+(.+)", text)
+        split = _pour_split(mm.group(2)) if mm else None
+        if split is not None and (mm.group(1) is None or _is_object_phrase(mm.group(1))):
+            x, _, y = split
+            return [Clause("pour", t, "in", y, text, verb) for t in _items(x)]
     for verbs, kind in ((INSERT_VERBS, "insert"), (POUR_VERBS, "pour")):
         for verb in verbs:
             mm = re.fullmatch(rf"{verb}\s+(.+)", text)
-            split = _relation_split(mm.group(1)) if mm else None
+            split = (_pour_split if kind == "pour" else _relation_split)(mm.group(1)) \
+                if mm else None
             if split is not None:
                 x, _, y = split
                 return [Clause(kind, t, "in", y, text, verb) for t in _items(x)]
@@ -197,6 +208,17 @@ def _relation_split(rest: str) -> Optional[tuple[str, str, str]]:
         if _is_object_phrase(x) and _is_object_phrase(y):
             return _phrase(x), RELATIONS[m.group(1)], _phrase(y)
     return None
+
+
+def _pour_split(rest: str) -> Optional[tuple[str, str, str]]:
+    """(X, "in", Y) of a pour's "X into Y", split at "into" when there is one: the
+    vessel's phrase may hold a relation word of its own ("the cup on the left into the
+    plate"); else as :func:`_relation_split`."""
+    for m in re.finditer(r"\s+into\s+", rest):
+        x, y = rest[:m.start()].strip(), rest[m.end():].strip()
+        if _is_object_phrase(x) and _is_object_phrase(y):
+            return _phrase(x), "in", _phrase(y)
+    return _relation_split(rest)
 
 
 def _has_relation_split(rest: str) -> bool:

@@ -80,7 +80,8 @@ class RuleBrain:
                         f"'{c.target}' ({x.id}) is {x.kinematic.aperture_m * 100:.0f} cm across; "
                         f"the gripper opens to {request.gripper_max_width_m * 100:.0f} cm")
                     continue
-                ops.append(grasp_op(x, why=f"pick up {c.target}"))
+                ops.append(_pour_grasp_op(x) if c.kind == "pour" else
+                           grasp_op(x, why=f"pick up {c.target}"))
             held = x.id
             if c.kind == "place":
                 rel = _relation(c.relation, y)
@@ -204,16 +205,72 @@ def _insert_ops(obj: Node, ref: Node) -> list[Op]:
                why=f"lower {obj.id} into {ref.id} and let go")]
 
 
+POUR_TILT_RAD = math.radians(108)
+"""How far a vessel is tipped from upright to pour, radians: its axis 18 degrees below
+horizontal (the contents run out only past horizontal)."""
+POUR_LEAN_RAD = 0.5
+"""The vessel is grasped with the gripper leaning this far off straight down, turned
+about the fingers' closing axis (the tcp's y), radians. The tip about that same axis
+adds to it, so the wrist turns only ``POUR_TILT_RAD - POUR_LEAN_RAD`` (80 degrees) from
+straight down: the A1's wrist (J5 within +-95 degrees) tips a top-down gripper at most
+about 95 degrees one way, 10-65 the other. Tipping about the tcp's x instead would pour
+onto a finger."""
+POUR_GRASP_RAISE_M = 0.025
+"""The vessel is grasped this much higher than move_to's default for a tall object (the
+tcp 4.5 cm below its top), metres: 2 cm below the rim, so the mouth, which the tip
+swings about the tcp, stays over the receiver."""
+POUR_GRASP_HEADING_RAD = math.pi / 2
+"""Gripper heading at the grasp from the radial direction (base to object), radians:
+across it, where the wrist leans furthest (either way: move_to tries a half turn too)."""
+POUR_HEADING_RAD = -math.pi / 4
+"""Gripper heading over the receiver from the radial direction, radians: there the A1's
+wrist (in its usual J5 < 0 branch) tips the gripper furthest about its y axis."""
+POUR_OFFSET_M = 0.05
+"""The tcp is held this far from the receiver's centre along the gripper's x axis,
+metres: tipped, the vessel's mouth is 2 cm the other way from the tcp and the drops run
+on about 3 cm, towards the centre."""
+POUR_SPEED = 0.15
+"""Fraction of the joint speed limits for the tip and back: slow, so the contents run
+out over the rim instead of being flung."""
+
+
+def _radial(node: Node) -> float:
+    """Direction from the base's axis to ``node`` in the horizontal plane, radians."""
+    return math.atan2(float(node.position_m[1]), float(node.position_m[0]))
+
+
+def _pour_grasp_op(obj: Node) -> Op:
+    """Grasp a vessel to pour from: high, across its radial direction, leaning (see
+    :data:`POUR_LEAN_RAD`)."""
+    yaw = math.remainder(_radial(obj) + POUR_GRASP_HEADING_RAD, 2 * math.pi)
+    return grasp_op(obj, why=f"pick up {obj.id} near its rim, leaning, to pour it",
+                    yaw_rad=round(yaw, 4), lean_rad=-POUR_LEAN_RAD,
+                    lower_m=-POUR_GRASP_RAISE_M)
+
+
 def _pour_ops(obj: Node, ref: Node) -> list[Op]:
-    """Pour: above the receiver, tilt the held vessel about the gripper's x axis, tilt back."""
-    return [_carry_op(obj, ref),
-            Op(tool="operate", args={"frame": "ee", "r": [2.0, 0.0, 0.0]}, why="tilt to pour"),
-            Op(tool="operate", args={"frame": "ee", "r": [-2.0, 0.0, 0.0]}, why="tilt back")]
+    """Pour: over the receiver (upright gripper: the vessel leans by the grasp's lean), tip
+    it further about the gripper's y axis to ``POUR_TILT_RAD`` from upright, tip back.
+    Each step expects the vessel still held (what the robot can check; whether the
+    contents went in is not something it sees)."""
+    yaw = math.remainder(_radial(ref) + POUR_HEADING_RAD, 2 * math.pi)
+    off = POUR_OFFSET_M * np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    tip = round(POUR_TILT_RAD - POUR_LEAN_RAD, 4)
+    held = [Expect(kind=ExpectKind.HOLDING, subject=obj.id)]
+    carry = _carry_op(obj, ref)
+    carry.args.update(yaw_rad=round(yaw, 4), offset_m=[round(float(v), 4) for v in off])
+    return [carry,
+            Op(tool="operate", args={"frame": "ee", "r": [0.0, tip, 0.0], "speed": POUR_SPEED},
+               expect=held, why=f"tip {obj.id} over {ref.id} to pour"),
+            Op(tool="operate", args={"frame": "ee", "r": [0.0, -tip, 0.0], "speed": POUR_SPEED},
+               expect=[e.model_copy() for e in held], why=f"tip {obj.id} back upright")]
 
 
-PRESS_DEPTH_M = 0.0095
-"""How far below a button's top the fingertips press, metres: a push button's travel is
-about a centimetre."""
+PRESS_DEPTH_M = 0.014
+"""How far below a button's seen top the fingertips press, metres: a push button's
+travel is about a centimetre, and 4 mm more still reaches the end of it when the
+camera's calibration puts the top a few millimetres high (the cap stops at its
+housing; 9.5 mm missed 3 of 8 presses under a 5 mm hand-eye error)."""
 DRAWER_PLAY_M = 0.006
 """Extra push when closing a drawer, metres (see _operate_ops)."""
 DRAWER_STROKE_M = 0.12

@@ -500,3 +500,40 @@ categories:
     description: a round push button that is pressed down to turn something on
     context:
       - a control that clicks when pushed
+
+  # ---------------------------------------------------------------- stacking toys
+  # A ring looks like a button cap or a small bowl from above until its hole is seen,
+  # and a peg board like a plate until its pole is: unimanip.perception.rings keeps
+  # these two labels only where that is seen (a ring's open middle, a thin upright pole
+  # standing on a flat board) and otherwise gives the object its next-best category.
+  # The pole is the board's part, as a drawer is a cabinet's: "on the pole" is on this
+  # board, threaded onto its pole.
+  ring:
+    roles: [manipulatable]
+    shapes: [open_top_concave, flat_disc]   # its open middle reads as a hollow
+    size_m: {length: [0.03, 0.10], width: [0.03, 0.10], height: [0.005, 0.04],
+             aspect: [1.0, 1.25]}
+    footprint: round
+    colours: [any]
+    material: wood
+    synonyms: []
+    plurals: [rings]
+    description: a flat toy ring with a wide hole through its middle, lying flat
+    context:
+      - a wooden piece that is slid down over a pole
+  peg board:
+    # Its size is the board's with the pole standing on it; the graph keeps the board's
+    # own box (its top is where things are put) with the pole as its part.
+    roles: [support]
+    shapes: [flat_disc, box]
+    size_m: {length: [0.12, 0.60], width: [0.06, 0.40], height: [0.04, 0.30],
+             aspect: [1.0, 5.0]}
+    footprint: rectangular
+    colours: [any]
+    material: wood
+    synonyms: [board, base, pole, peg]
+    plurals: [peg boards]
+    description: a flat wooden board with a pole standing upright on it
+    context:
+      - a base with a peg that rings are stacked on
+      - a stacking toy's board

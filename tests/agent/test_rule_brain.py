@@ -126,3 +126,51 @@ def test_a_moved_target_is_a_replan(scene_graph):
     node.kinematic.pose[0, 3] += 0.06  # perception found it 6 cm from where the grasp aimed
     refl = _reflect(op, "missed_grasp", scene_graph)
     assert refl.diagnosis is Diagnosis.TARGET_MOVED and refl.action == "replan"
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("pour the water from the bottle into the blue bowl",
+     [("pour", "the bottle", "in", "the blue bowl")]),
+    ("pour water from the red cup into the bowl", [("pour", "the red cup", "in", "the bowl")]),
+    ("pour the juice out of the bottle into the cup", [("pour", "the bottle", "in", "the cup")]),
+    ("pour the red cup into the bowl", [("pour", "the red cup", "in", "the bowl")]),
+    ("empty the blue cup into the bowl", [("pour", "the blue cup", "in", "the bowl")]),
+    ("tip the green cup into the yellow plate",
+     [("pour", "the green cup", "in", "the yellow plate")]),
+    ("pour the cup on the left into the plate",
+     [("pour", "the cup on the left", "in", "the plate")]),
+    ("pour the water from the bottle into the bowl, then put the bottle on the plate",
+     [("pour", "the bottle", "in", "the bowl"), ("place", "the bottle", "on", "the plate")]),
+])
+def test_grammar_reads_pour_commands_with_the_vessel_as_the_target(text, expected):
+    got = [(c.kind, c.target, c.relation, c.reference) for c in parse_command(text)]
+    assert got == expected
+
+
+def test_pour_grasps_the_vessel_leaning_and_tips_it_about_the_closing_axis(scene_graph):
+    import numpy as np
+
+    from unimanip.memory.sosg import Physical, Role
+
+    T = np.eye(4)
+    T[:3, 3] = [0.30, -0.15, 0.065]
+    scene_graph.add_node("bottle", T, [0.046, 0.046, 0.13], aperture_m=0.046,
+                         physical=Physical(colour="azure", shape="elongated"))
+    B = np.eye(4)
+    B[:3, 3] = [0.40, 0.12, 0.03]
+    scene_graph.add_node("bowl", B, [0.16, 0.16, 0.06], role=Role.CONTAINER,
+                         physical=Physical(colour="blue", shape="open_top_concave"))
+    plan = _plan("pour the water from the bottle into the blue bowl", scene_graph)
+    assert plan.refusal is None, plan.refusal
+    grasp, carry, tip, back = plan.ops
+    assert grasp.args["node"] == "bottle_1" and grasp.args["grasp"]
+    assert grasp.args["lean_rad"] < 0 and grasp.args["lower_m"] < 0   # leaning, high
+    assert carry.args["node"] == "bowl_1" and not carry.args.get("release")
+    assert [o.tool for o in (tip, back)] == ["operate", "operate"]
+    # About the fingers' closing axis (y), by the tilt less the grasp's lean, and back.
+    assert tip.args["frame"] == "ee" and tip.args["r"][0] == tip.args["r"][2] == 0.0
+    assert tip.args["r"][1] - grasp.args["lean_rad"] == pytest.approx(1.885, abs=0.01)
+    assert back.args["r"] == [0.0, -tip.args["r"][1], 0.0]
+    # What the robot can check: the bottle is still in the hand after each step.
+    for op in (carry, tip, back):
+        assert [(e.kind, e.subject) for e in op.expect] == [(ExpectKind.HOLDING, "bottle_1")]

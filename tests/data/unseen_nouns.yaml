@@ -190,6 +190,17 @@ positives:
   pushbutton: button
   switch: button
 
+  # ---- fourth list: the insert-bricks categories (ring, peg board), written before the
+  # categories were first measured; nothing was tuned on it
+  hoop: ring
+  washer: ring
+  torus: ring
+  stacking ring: ring
+  pegboard: peg board
+  stand: peg board
+  post: peg board
+  rod: peg board
+
 rare:
   bureau: cabinet
   credenza: cabinet
@@ -227,7 +238,7 @@ negatives: [helicopter, laptop, shoe, car, chair, dog, hammer, book, phone, guit
             clock, backpack, candle,
             # second held-out list
             spaceship, bus, horse, hat, glove, jacket, pen, ruler, screwdriver, drill,
-            headphones, camera, watch, ring, sponge, towel, plant, flower, key, bottle cap,
+            headphones, camera, watch, sponge, towel, plant, flower, key, bottle cap,
             # third list
             stapler, kettle, padlock, mirror]
 

@@ -81,7 +81,9 @@ def test_packaged_lexicon_loads_once_with_every_library_category(lex):
         "carrot", "eggplant", "mango", "apple", "strawberry", "grape", "orange", "tomato",
         "pepper", "banana", "cucumber", "carambola", "cube", "plate", "bowl", "basket",
         # the long-horizon suite's things (the slot box is an open box: a bin)
-        "bin", "bottle", "battery", "bread", "bread roll", "loaf", "cabinet", "button"}
+        "bin", "bottle", "battery", "bread", "bread roll", "loaf", "cabinet", "button",
+        # the insert-bricks task's stacking ring and its board with a pole
+        "ring", "peg board"}
 
 
 def test_every_category_has_complete_priors(lex):
