@@ -74,6 +74,9 @@ RING_MIN_OPEN_SHARE = 0.85
 least this share lies at the support (lower than a quarter of the object's height)..."""
 RING_MAX_STRAY_POINTS = 5
 """...a few stray pixels higher up aside (a flying pixel off the top of a pole in it)."""
+RING_MIN_SEE_THROUGH = 0.2
+"""Of everything seen within the hole, at least this share lies at the support: the view
+sees through the ring (around a pole in it, a third to a half of the hole)."""
 RING_MIN_FIT = 0.2
 """Smallest fit of the ring's size and colour priors for a ringed cluster to be a ring
 (an open bottle standing up shows a band around a deep middle too, but is too tall)."""
@@ -133,14 +136,18 @@ class PoleSeen:
     """Height of the top of the plate it stands on."""
 
 
-def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float) -> Optional[RingHole]:
+def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
+              around_m: Optional[np.ndarray] = None) -> Optional[RingHole]:
     """The hole of a ring lying flat, from its cluster's F_b points (N, 3), or None.
 
     Raised points (above :data:`RING_RAISED_SHARE` of the height between ``support_z_m``
     and ``top_z_m``) must form a closed band (:data:`RING_MIN_SECTORS` of 16 sectors)
     whose inner radius is at least :data:`RING_MIN_HOLE_RATIO` of its outer one, around
     a middle where the cluster's points, if any, lie at the support
-    (:data:`RING_MIN_OPEN_SHARE`)."""
+    (:data:`RING_MIN_OPEN_SHARE`). ``around_m`` (M, 3), the F_b points of everything the
+    view saw there (other clusters too), must show the support through the middle
+    (:data:`RING_MIN_SEE_THROUGH` of them low): a pole through a ring leaves a gap that
+    does, the cap of a button in its housing does not."""
     pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     height = float(top_z_m - support_z_m)
@@ -159,9 +166,16 @@ def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float) -> Optio
     if len(sectors) < RING_MIN_SECTORS:
         return None
     inside = pts[np.linalg.norm(pts[:, :2] - centre, axis=1) < 0.8 * r_in]
-    high = int((inside[:, 2] >= support_z_m + 0.25 * height).sum())
+    low_z = support_z_m + 0.25 * height
+    high = int((inside[:, 2] >= low_z).sum())
     if high > max(RING_MAX_STRAY_POINTS, (1.0 - RING_MIN_OPEN_SHARE) * len(inside)):
         return None
+    if around_m is not None:
+        a = np.asarray(around_m, dtype=float).reshape(-1, 3)
+        a = a[np.all(np.isfinite(a), axis=1)]
+        a = a[np.linalg.norm(a[:, :2] - centre, axis=1) < 0.8 * r_in]
+        if len(a) and float((a[:, 2] < low_z).mean()) < RING_MIN_SEE_THROUGH:
+            return None
     return RingHole(np.asarray(centre, dtype=float), r_out, r_in)
 
 
@@ -221,9 +235,9 @@ def pole_part(node: Node) -> Optional[Part]:
 
 
 def threads(held: Node) -> bool:
-    """Whether ``held`` goes over a pole rather than onto a board: a ring (the hole of
-    a ring this module granted is at least :data:`RING_MIN_HOLE_RATIO` of its width,
-    and a pole at most :data:`POLE_MAX_WIDTH_M`)."""
+    """Whether ``held`` goes over a pole rather than onto a board: a ring, whose hole
+    this module saw. That the hole is wider than the pole is assumed, not measured (a
+    toy stacking ring's 37 mm hole goes over a 20 mm pole with 8 mm to spare)."""
     return held.category == RING
 
 
@@ -296,8 +310,11 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
     thin = max(ext[:2]) <= POLE_MAX_WIDTH_M and ext[2] >= POLE_MIN_RISE_M
     if prop.backend == "classic":
         min_fit = float(getattr(perception.detector, "min_fit", 0.02))
-        label, score, new_geom = _structural_label(lex, prop, geom, points, support, pole,
-                                                   _cut(prop, perception, occluded=False),
+        def around() -> np.ndarray:   # all that the frame saw in the mask's box
+            return masked_points(frame, _box(prop.mask))[0]
+
+        label, score, new_geom = _structural_label(lex, prop, geom, points, around, support,
+                                                   pole, _cut(prop, perception, occluded=False),
                                                    sosg, node, min_fit)
     else:
         label, score = prop.label, prop.score
@@ -350,13 +367,13 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
 
 
 def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
-                      points: Callable[[], np.ndarray],
+                      points: Callable[[], np.ndarray], around: Callable[[], np.ndarray],
                       support: float, pole: Optional[PoleSeen], cut_off: bool, sosg: SOSG,
                       node: Optional[Node], min_fit: float
                       ) -> tuple[Optional[str], float, ObjectGeometry]:
     """(label, score, geometry) of a classic proposal given the structural cues
-    (``points()`` gives its F_b points); label None when no category fits well enough to
-    be proposed."""
+    (``points()`` gives its F_b points, ``around()`` those of all that was seen in its
+    box); label None when no category fits well enough to be proposed."""
     attrs = prop.attributes
     shape = attrs.get("shape") if attrs.get("shape") in lex.shape_names else None
     colour = attrs.get("colour") or None
@@ -364,7 +381,8 @@ def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
     fill = geom.footprint_fill if whole else None
     if not cut_off:   # a ring cut by the image border shows no closed band
         fit = lex.category_likelihood(RING, None, geom.extents_m, colour, fill)
-        if fit >= RING_MIN_FIT and ring_hole(points(), support, geom.top_z_m) is not None:
+        if fit >= RING_MIN_FIT and ring_hole(points(), support, geom.top_z_m,
+                                             around()) is not None:
             return RING, fit, geom
     if pole is not None:   # the lexicon's size of a peg board is with its pole
         fit = lex.category_likelihood(PEG_BOARD, None, geom.extents_m, colour, fill)
@@ -546,6 +564,16 @@ def _written_by(node: Node, geom: ObjectGeometry, stamp_s: float) -> bool:
     """Whether ``node``'s latest record is the observation ``geom`` (not a twin kept)."""
     return abs(node.last_seen_s - stamp_s) < 1e-9 and \
         bool(np.allclose(node.position_m, geom.centroid_m, atol=1e-9))
+
+
+def _box(mask: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the bounding box of ``mask``'s pixels."""
+    out = np.zeros_like(mask, dtype=bool)
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    if len(rows):
+        out[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1] = True
+    return out
 
 
 def _cut_points(frame: Observation, mask: np.ndarray, perception) -> np.ndarray:

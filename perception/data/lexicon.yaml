@@ -510,7 +510,7 @@ categories:
   # board, threaded onto its pole.
   ring:
     roles: [manipulatable]
-    shapes: [open_top_concave, flat_disc]   # its open middle reads as a hollow
+    shapes: [open_top_concave]   # its open middle reads as a hollow from above
     size_m: {length: [0.03, 0.10], width: [0.03, 0.10], height: [0.005, 0.04],
              aspect: [1.0, 1.25]}
     footprint: round

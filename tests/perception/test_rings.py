@@ -42,12 +42,32 @@ def test_a_ring_shows_its_hole_and_where_its_centre_is():
     assert hole.outer_radius_m == pytest.approx(0.026, abs=0.002)
 
 
+def _around_a_middle(middle_z, middle_r, rest_z, centre=(0.3, 0.1), hole=0.0185):
+    """What a view sees in a hole: something at ``middle_z`` out to ``middle_r`` from the
+    centre (a pole's top, a button's cap), ``rest_z`` around it."""
+    xy = _grid(centre[0] - hole, centre[0] + hole, centre[1] - hole, centre[1] + hole)
+    r = np.linalg.norm(xy - centre, axis=1)
+    xy, r = xy[r < hole], r[r < hole]
+    return np.column_stack([xy, np.where(r <= middle_r, middle_z, rest_z)])
+
+
 def test_a_ring_on_a_board_around_a_pole_shows_its_hole_with_nothing_in_it():
     ring = _ring_cloud(z0=0.015)
     r = np.linalg.norm(ring[:, :2] - [0.3, 0.1], axis=1)
     band = ring[r >= 0.0185]                    # the pole and the board: other clusters
     stray = np.array([[0.301, 0.1, 0.076], [0.299, 0.101, 0.07]])   # flying pixels
-    assert ring_hole(np.vstack([band, stray]), 0.015, 0.037) is not None
+    # the view sees the board through the gap around the 20 mm pole
+    seen = _around_a_middle(0.08, 0.01, 0.015)
+    assert ring_hole(np.vstack([band, stray]), 0.015, 0.037, seen) is not None
+
+
+def test_a_button_housing_around_its_cap_is_no_ring():
+    housing = _ring_cloud(outer=0.04, inner=0.02, height=0.031)
+    r = np.linalg.norm(housing[:, :2] - [0.3, 0.1], axis=1)
+    band = housing[r >= 0.02]                   # the cap is a cluster of its own
+    seen = _around_a_middle(0.043, 0.02, 0.043, hole=0.02)   # the cap fills the opening
+    assert ring_hole(band, 0.0, 0.031) is not None        # the band alone looks like one
+    assert ring_hole(band, 0.0, 0.031, seen) is None       # but nothing is seen through it
 
 
 @pytest.mark.parametrize("what, cloud, support, top", [
