@@ -150,13 +150,9 @@ class MoveTo(Tool):
         res = rise(ctx)
         if res is not None:
             return res
-        obs = look_down_at(ctx, node.position_m, what=node.id)
-        if obs is not None and ctx.refresh is not None:
-            ctx.refresh(obs)
-            if args.node not in ctx.sosg or not ctx.sosg.get(args.node).present:
-                return ToolResult(False, f"{args.node} was not seen again where it was expected",
-                                  "not_found", moved=True)
-            node = ctx.sosg.get(args.node)
+        obs, node = _look_again(ctx, node, node.position_m, node.id)
+        if isinstance(node, ToolResult):
+            return node
         goal = self.grasp_pose(node, ctx, args)
         if args.lean_rad:
             goals = self._lean_goals(node, goal, args.lean_rad, ctx)
@@ -266,14 +262,10 @@ class MoveTo(Tool):
         if res is not None:
             return res
         part = grasp_part(node)
-        obs = look_down_at(ctx, part.pose[:3, 3], what=f"{node.id} {part.name}")
-        if obs is not None and ctx.refresh is not None:
-            ctx.refresh(obs)
-            if args.node not in ctx.sosg or not ctx.sosg.get(args.node).present:
-                return ToolResult(False, f"{args.node} was not seen again where it was expected",
-                                  "not_found", moved=True)
-            node = ctx.sosg.get(args.node)
-            part = grasp_part(node) or part
+        obs, node = _look_again(ctx, node, part.pose[:3, 3], f"{node.id} {part.name}")
+        if isinstance(node, ToolResult):
+            return node
+        part = grasp_part(node) or part
         goal = part.pose.copy()
         goal[:3, 3] += np.asarray(args.offset_m)
         # As high as the fingertips still reach PART_GRIP_DEPTH_M down the part: the palm
@@ -552,6 +544,19 @@ def _radius(node: Node) -> float:
 def _node_box(node: Node, margin_m: float) -> ExclusionBox:
     return ExclusionBox(node.pose, node.kinematic.extents_m / 2 + margin_m, drop_points=True,
                         label=node.id)
+
+
+def _look_again(ctx: ToolContext, node: Node, point_m, what: str):
+    """A look from above at ``point_m`` folded into the SOSG: (the frame or None, the
+    node as now seen), or (frame, a not_found ToolResult) when the node is gone."""
+    obs = look_down_at(ctx, point_m, what=what)
+    if obs is None or ctx.refresh is None:
+        return obs, node
+    ctx.refresh(obs)
+    if node.id not in ctx.sosg or not ctx.sosg.get(node.id).present:
+        return obs, ToolResult(False, f"{node.id} was not seen again where it was expected",
+                               "not_found", moved=True)
+    return obs, ctx.sosg.get(node.id)
 
 
 def grasp_part(node: Node) -> Optional[Part]:

@@ -1,5 +1,16 @@
 """Scene layouts the perception tests share."""
 
+import numpy as np
+
+
+def pose_xyz_yaw(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
+    """A 4x4 pose in F_b at (x, y, z) metres, turned ``yaw`` radians about +z."""
+    T = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:3, 3] = (x, y, z)
+    return T
+
 # Every object of the library, a few per scene at fixed places under the wrist camera.
 LIBRARY_LAYOUT = [
     [("orange", (0.40, -0.12)), ("apple", (0.40, 0.0)), ("mango", (0.40, 0.12))],

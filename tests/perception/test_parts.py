@@ -10,14 +10,10 @@ from unimanip.memory.sosg import SOSG, Physical, Role
 from unimanip.perception.parts import (BUTTON_CAP, DRAWER_HANDLE, attach_parts, bar_like,
                                        drawer_state, opening_direction)
 from unimanip.perception.types import ObjectGeometry
+from layouts import pose_xyz_yaw
 
 
-def _pose(x, y, z, yaw=0.0):
-    T = np.eye(4)
-    c, s = np.cos(yaw), np.sin(yaw)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:3, 3] = (x, y, z)
-    return T
+_pose = pose_xyz_yaw
 
 
 def _add(g: SOSG, cat, xyz, ext, colour, role, shape="box", yaw=0.0):

@@ -10,6 +10,7 @@ import pytest
 from unimanip.memory.sosg import SOSG, Physical, Role
 from unimanip.perception.rings import (PEG_BOARD, POLE, RING, fold_rings_and_poles, free_spot,
                                        pole_on_plate, pole_part, ring_hole, threads)
+from layouts import pose_xyz_yaw
 
 STEP = 0.0015
 """Grid step of the synthetic clouds: a 320 x 240 frame's pixel at 0.45 m, metres."""
@@ -115,12 +116,7 @@ def test_no_pole_without_a_thin_tall_column_on_a_flat_plate(what, cloud):
     assert pole_on_plate(cloud, 0.0) is None, what
 
 
-def _pose(x, y, z, yaw=0.0):
-    T = np.eye(4)
-    c, s = np.cos(yaw), np.sin(yaw)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:3, 3] = (x, y, z)
-    return T
+_pose = pose_xyz_yaw
 
 
 def _board_and_pole(pole_category="button", board_category="plate"):
