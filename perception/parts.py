@@ -55,9 +55,9 @@ MAX_HANDLE_REACH_M = 0.25
 """Farthest a handle's inner edge may stand off the cabinet face: the drawer's travel
 plus the handle's standoff, metres."""
 MAX_HANDLE_SPAN_M = 0.30
+"""Longest handle cluster accepted, metres."""
 MAX_HANDLE_SOLIDITY = 0.7
 """Largest share of its hull a handle's outline covers (a bar on posts: about half)."""
-"""Longest handle cluster accepted, metres."""
 MIN_HANDLE_TOP_M = 0.03
 """A handle's top is at least this high above the table (it is on the drawer front), m."""
 HANDLE_BAR_INSET_M = 0.01
