@@ -25,6 +25,7 @@ and resumed with :meth:`Agent.resume`.
 
 from __future__ import annotations
 
+import copy
 import logging
 import sqlite3
 import time
@@ -48,7 +49,7 @@ from unimanip.agent.config import AgentConfig
 from unimanip.agent.ops import Diagnosis, Op, Plan, Reflection, Verdict
 from unimanip.agent.state import AgentState, initial_state
 from unimanip.agent.verify import Verifier
-from unimanip.memory.sosg import ROBOT_ID, SOSG, Relation, Role
+from unimanip.memory.sosg import ROBOT_ID, SOSG, Node, Relation, Role
 from unimanip.motion.ik import RelaxedIKConfig
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.planner import PlannerConfig
@@ -294,7 +295,7 @@ class Agent:
         budgets["reflections"] += 1
         # G_ref: revise the SOSG to what is observed before diagnosing.
         if result.get("moved") or result.get("failure") in ("not_found", "missed_grasp"):
-            self._revise_after_failure()
+            self._revise_after_failure(subject=_grasped(raw))
         attempts = budgets["repairs"].get(step, 0)
         remaining = [_op(o) for o in state["plan"][state["pointer"] + 1:]]
         experience = self._recall(state["command"], op, result, verdict)
@@ -484,26 +485,52 @@ class Agent:
         self.sosg.relations_from_geometry(obs.stamp_s)
         return obs.stamp_s
 
-    def _revise_after_failure(self) -> None:
-        """G_ref: rescan; what should be in view but was not seen is marked gone, and a
-        gripper that reads empty holds nothing."""
+    def _revise_after_failure(self, subject: Optional[str] = None) -> None:
+        """G_ref: rescan; what should be in view but was not seen is marked gone, what was
+        pushed or dropped keeps its id at the place it was found, and a gripper that reads
+        empty holds nothing. ``subject`` is the object the failed operation was about."""
         obs = self.body.state()
         if obs.gripper_opening_m < 0.002 and self.ctx.holding:
             self.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
             self.ctx.holding = None
         stamp = obs.stamp_s
+        known = {n.id for n in self.sosg.nodes(present_only=False)}
         self._scan()
-        for node in self.sosg.nodes(role=Role.MANIPULATABLE):
+        newcomers = [n for n in self.sosg.nodes(role=Role.MANIPULATABLE) if n.id not in known]
+        for node in self.sosg.nodes(role=Role.MANIPULATABLE, present_only=False):
             # Only free objects vanish from where they were; a container or support that
-            # was not re-detected (a fruit now lies in it) is still there.
-            if node.last_seen_s >= stamp or node.id == self.ctx.holding:
+            # was not re-detected (a fruit now lies in it) is still there. The subject
+            # counts even if a tool already marked it gone (it fell from the fingers).
+            if (node.last_seen_s >= stamp or node.id == self.ctx.holding
+                    or not (node.present or node.id == subject)):
                 continue
-            # Gone only if some frame saw all of where it was, clear of the image borders
+            # An object of its category that this rescan found new is where it went (its
+            # old place may lie where no frame saw it whole). The object the operation
+            # was about may also come back under another label (a fallen bread seen from
+            # the side as a bread roll): any newcomer then, the nearest.
+            same = [n for n in newcomers if n.category == node.category]
+            found = same or (newcomers if node.id == subject else [])
+            if found:
+                new = min(found, key=lambda n: float(np.linalg.norm(n.position_m - node.position_m)))
+                newcomers.remove(new)
+                self._take_over(node, new)
+                continue
+            # Else gone if some frame saw all of where it was, clear of the image borders
             # and the fingers (an object at a frame's edge is often just not detected).
             corners = box_corners(node.position_m, node.kinematic.extents_m, node.pose[:3, :3])
             if any(all(in_view(f, c) for c in corners) for f in self.ctx.frames):
                 self.sosg.mark_absent(node.id, self.body.state().stamp_s, source="reflect")
         self.sosg.relations_from_geometry(self.body.state().stamp_s)
+
+    def _take_over(self, node: Node, new: Node) -> None:
+        """``node`` moved to where the newly created ``new`` was seen: keep the id the plan
+        uses (and its label, from the views it was planned with), drop the duplicate."""
+        log.info("%s was found again at %s m (seen as new %s)", node.id,
+                 np.round(new.position_m, 3), new.id)
+        self.sosg.remove_node(new.id)
+        # Its shape as seen now (a fallen object lies differently: extents, grasp pose).
+        node.kinematic = copy.deepcopy(new.kinematic)
+        self.sosg.update_pose(node.id, new.pose, new.last_seen_s, source="reflect")
 
     def _load_sosg(self, data: dict) -> None:
         fresh = SOSG.from_dict(data)

@@ -87,7 +87,9 @@ objects:
     shape: elongated
     material: organic
     role: manipulatable
-    extents_m: [0.130, 0.054, 0.050]   # a toy loaf of bread, boxy
+    # A toy loaf of bread, boxy. 48 mm wide: the a1's 60 mm gripper leaves 6 mm either
+    # side; at 54 mm a 3 degree turn in the hand wedged it between the open fingers.
+    extents_m: [0.125, 0.048, 0.050]
     mass_kg: 0.060
     aliases: [loaf of bread, bread]
     geometry: {squareness: 5.0}
