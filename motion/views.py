@@ -143,6 +143,22 @@ def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
     return views
 
 
+def look_at_clear_of_fingers(kin: RobotKinematics, point_m: Sequence[float],
+                             q_seed: Sequence[float], height_m: float = 0.46,
+                             margin: float = 0.05, finger_band: float = 0.22,
+                             intrinsics=None) -> ViewPose:
+    """A straight-down view (image up = +x) that puts ``point_m`` (F_b) at the centre of
+    the part of the image the fingers leave free, not at the image centre: a box centred
+    in the image reaches into the bottom ``finger_band`` sooner and reads as cut off.
+    Raises UnreachableError like :func:`look_at`."""
+    fx, w, h = (615.0, 640, 480) if intrinsics is None else \
+        (intrinsics.fx, intrinsics.width, intrinsics.height)
+    along = footprint_m(height_m - float(point_m[2]), fx, w, h)[1]
+    shift = (finger_band - margin) * along / 2.0
+    aim = (float(point_m[0]) - shift, float(point_m[1]), float(point_m[2]))
+    return look_at(kin, aim, q_seed, height_m=height_m, tilt_rad=0.0, yaw_rad=0.0)
+
+
 def _centres(interval: tuple[float, float], usable: float) -> list[float]:
     """Centres of the fewest windows of width ``usable`` that cover ``interval``."""
     lo, hi = interval

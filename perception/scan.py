@@ -4,7 +4,9 @@ Uses only the Embodiment protocol (move, observe) and the robot's kinematics, so
 same procedure drives the simulator and a real arm. The scan views cover the table
 region (:func:`unimanip.motion.views.scan_views`); an object that every view saw cut
 off by the image border or hidden behind the fingers is then looked at directly
-(:func:`unimanip.motion.views.look_at`), largest first, a bounded number of times.
+(:func:`unimanip.motion.views.look_at`), largest first, a bounded number of times,
+and a cabinet seen without its drawer handle is looked at once more, straight down in
+front of the face that looks at the robot.
 """
 
 from __future__ import annotations
@@ -18,13 +20,21 @@ import numpy as np
 
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.errors import UniManipError
-from unimanip.memory.sosg import SOSG
+from unimanip.memory.sosg import SOSG, Role
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.trajectory import smoothstep_move
-from unimanip.motion.views import look_at, scan_views
+from unimanip.motion.views import look_at, look_at_clear_of_fingers, scan_views
+from unimanip.perception.parts import DRAWER_HANDLE
 from unimanip.perception.pipeline import Perception, PerceptionResult
 
 log = logging.getLogger(__name__)
+
+RELOOK_SHIFT_M = 0.01
+"""A closer look that moved a still cut-off node this far earns it a second, metres."""
+HANDLE_LOOK_AHEAD_M = 0.06
+"""The look for a cabinet's missing handle aims this far out of its face, metres."""
+HANDLE_LOOK_HEIGHT_M = 0.40
+"""... from this high (camera), metres: the face's whole width in view."""
 
 
 @dataclass
@@ -48,21 +58,54 @@ def scan(body: Embodiment, perception: Perception, queries: Sequence[str] = (),
     q_now = body.state().joint_positions
     for view in scan_views(kin, spec.observe_q, intrinsics=intrinsics):
         q_now = _look(body, perception, q_now, view.q, queries, out, speed_scale)
-    looked: set[str] = set()
+    looked: dict[str, list[np.ndarray]] = {}   # id -> where it was thought to be, per look
     for _ in range(max_closer_looks):
-        cut = [n for n in graph.nodes() if n.id not in looked
-               and n.history[-1].source.endswith(":truncated")]
+        # A view centred on a cut-off estimate is biased towards the part in view: a node
+        # still cut off that the look moved by RELOOK_SHIFT_M gets one more, re-centred.
+        cut = [n for n in graph.nodes() if n.history[-1].source.endswith(":truncated")
+               and (n.id not in looked or (len(looked[n.id]) == 1 and float(np.linalg.norm(
+                   n.position_m[:2] - looked[n.id][0][:2])) > RELOOK_SHIFT_M))]
         if not cut:
             break
         node = max(cut, key=lambda n: float(np.prod(n.kinematic.extents_m[:2])))
-        looked.add(node.id)
+        looked.setdefault(node.id, []).append(node.position_m.copy())
         try:
-            view = look_at(kin, node.position_m * [1, 1, 0], q_now, tilt_rad=0.0, yaw_rad=0.0)
+            # The first look is centred on it; if it is still cut off, the second keeps
+            # it clear of the fingers at the bottom of the image.
+            view = look_at(kin, node.position_m * [1, 1, 0], q_now, tilt_rad=0.0, yaw_rad=0.0) \
+                if len(looked[node.id]) == 1 else \
+                look_at_clear_of_fingers(kin, node.position_m * [1, 1, 0], q_now,
+                                         intrinsics=intrinsics)
         except UniManipError as exc:
             log.info("no closer look at %s: %s", node.id, exc)
             continue
         q_now = _look(body, perception, q_now, view.q, queries, out, speed_scale)
+    for cab in graph.nodes(role=Role.ARTICULATED):
+        if any(p.name == DRAWER_HANDLE for p in cab.parts):
+            continue
+        # A cabinet seen without its handle (often cut off at the border below the
+        # drawer, or merged with its shadow): look straight down at its robot-side face.
+        point = _before_face(cab)
+        try:
+            view = look_at(kin, point, q_now, height_m=HANDLE_LOOK_HEIGHT_M, tilt_rad=0.0,
+                           yaw_rad=0.0)
+        except UniManipError as exc:
+            log.info("no closer look at the front of %s: %s", cab.id, exc)
+            continue
+        q_now = _look(body, perception, q_now, view.q, queries, out, speed_scale)
     return out
+
+
+def _before_face(cab) -> np.ndarray:
+    """A table point (F_b) in front of the face of ``cab`` that looks at the robot's base:
+    where its drawer front and handle are when it is made to be opened from here."""
+    R = cab.pose[:3, :3]
+    to_base = -cab.position_m[:2] / max(float(np.linalg.norm(cab.position_m[:2])), 1e-6)
+    axis = max((0, 1), key=lambda a: abs(float(R[:2, a] @ to_base)))
+    out_dir = R[:2, axis] * np.sign(float(R[:2, axis] @ to_base))
+    half = float(cab.kinematic.extents_m[axis]) / 2
+    xy = cab.position_m[:2] + out_dir * (half + HANDLE_LOOK_AHEAD_M)
+    return np.array([xy[0], xy[1], 0.0])
 
 
 def _look(body: Embodiment, perception: Perception, q_now, q, queries, out: ScanResult,

@@ -17,7 +17,8 @@ the D435 depth-noise model (on), a small hand-eye calibration error of the wrist
 nominal one), a seeded friction spread (each movable object's lateral friction × a
 factor in [0.8, 1.2]) -- both :data:`PERTURBATION_KNOBS`, drawn from the episode seed,
 so every variant and agent meets the same ones -- and a seeded *fault mix*
-(:data:`STANDARD_FAULT_MIX`) drawn per (task, seed), so V1/V2/V3 meet the same faults.
+(:data:`FAULT_MIXES`: one for the pick-and-place suites, a heavier one for the
+long-horizon tasks) drawn per (task, seed), so V1/V2/V3 meet the same faults.
 The oracle runs without the fault mix (it has no recovery, and it bounds what the
 physics allows) and without the calibration error (it reads ground truth and never
 uses the camera pose); the friction spread is physics and applies to it too.
@@ -63,8 +64,27 @@ STANDARD_FAULT_MIX: tuple[tuple[str, float], ...] = (
     ("depth_noise_burst", 0.1),
     ("perception_miss", 0.1),
 )
-"""The per-episode fault draw of ``--faults standard``: (fault text, probability); half
-of the episodes run clean, the rest meet one fault the agent must detect and repair."""
+"""The per-episode fault draw of ``--faults standard`` for the pick-and-place suites (vla,
+clutter): (fault text, probability); half of the episodes run clean, the rest meet one
+fault the agent must detect and repair."""
+
+LONG_HORIZON_FAULT_MIX: tuple[tuple[str, float], ...] = (
+    ("", 0.2),
+    ("grasp_slip", 0.3),
+    ("target_displaced", 0.3),
+    ("depth_noise_burst", 0.1),
+    ("perception_miss", 0.1),
+)
+"""The draw for the long-horizon suite (Table VI's ablation). Its tasks take two or three
+grasps, each as exposed as the single grasp of a pick-and-place task, so an episode
+meets a fault more often: a fifth run clean. A fixed cabinet or button can neither slip
+nor be displaced, so those draws leave its episode clean (the world logs them skipped)."""
+
+FAULT_MIXES: dict[str, tuple[tuple[str, float], ...]] = {
+    "vla": STANDARD_FAULT_MIX, "clutter": STANDARD_FAULT_MIX,
+    "long-horizon": LONG_HORIZON_FAULT_MIX,
+}
+"""The fault mix of each suite under ``--faults standard`` (the one place they are set)."""
 
 PERTURBATION_KNOBS: dict[str, tuple[str, Any]] = {
     "calibration_error": ("calibration_error_m", 0.005),
@@ -142,20 +162,21 @@ class EvalSpec:
             parse_faults(self.faults)  # raises ConfigError with the known kinds
 
 
-def episode_faults(spec_faults: str, task: str, seed: int) -> str:
-    """The fault text of one episode: the seeded draw from the standard mix (the same for
-    every variant and agent), none, or the given text."""
+def episode_faults(spec_faults: str, task: str, seed: int, suite: str = "vla") -> str:
+    """The fault text of one episode: the seeded draw from the suite's mix
+    (:data:`FAULT_MIXES`; the same for every variant and agent), none, or the given text."""
     if spec_faults == "none":
         return ""
     if spec_faults != "standard":
         return spec_faults
+    mix = FAULT_MIXES.get(suite, STANDARD_FAULT_MIX)
     u = (zlib.crc32(f"faults:{task}:{seed}".encode()) % 100000) / 100000.0
     acc = 0.0
-    for text, p in STANDARD_FAULT_MIX:
+    for text, p in mix:
         acc += p
         if u < acc:
             return text
-    return STANDARD_FAULT_MIX[-1][0]
+    return mix[-1][0]
 
 
 def config_fingerprint(spec: EvalSpec) -> str:
@@ -203,7 +224,8 @@ def build_jobs(spec: EvalSpec) -> tuple[list[dict[str, Any]], list[str]]:
                 for sc in scenes:
                     for trial in range(spec.trials):
                         seed = spec.seed + trial
-                        faults = "" if agent == "oracle" else episode_faults(spec.faults, sc.name, seed)
+                        faults = "" if agent == "oracle" else \
+                            episode_faults(spec.faults, sc.name, seed, suite)
                         key = f"{suite}/{sc.name}/{agent}/{variant or '-'}/s{seed}/{fp}"
                         jobs.append({
                             "key": key, "suite": suite, "task": sc.name, "title": sc.title,
@@ -280,10 +302,23 @@ def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, A
             out[what] = f"SimConfig.{name}={value}: " + _PERTURBATION_TEXT.get(
                 what, "").format(value=value)
     if faults == "standard":
-        out["faults"] = "standard mix: " + ", ".join(
-            f"{t or 'none'} {p:.0%}" for t, p in STANDARD_FAULT_MIX) + " (oracle: none)"
+        out["faults"] = "; ".join(
+            f"{'/'.join(suites)}: " + ", ".join(f"{t or 'none'} {p:.0%}" for t, p in mix)
+            for mix, suites in _mixes_by_suite()) + " (oracle: none)"
     else:
         out["faults"] = faults
+    return out
+
+
+def _mixes_by_suite() -> list[tuple[tuple[tuple[str, float], ...], list[str]]]:
+    out: list[tuple[tuple[tuple[str, float], ...], list[str]]] = []
+    for suite, mix in FAULT_MIXES.items():
+        for known, suites in out:
+            if known == mix:
+                suites.append(suite)
+                break
+        else:
+            out.append((mix, [suite]))
     return out
 
 

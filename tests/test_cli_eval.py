@@ -49,6 +49,9 @@ def test_fault_mix_is_seeded_and_covers_the_mix():
     kinds = {t for t, _ in evaluation.STANDARD_FAULT_MIX}
     assert set(draws) == kinds
     assert 0.35 < draws.count("") / len(draws) < 0.65
+    lh = [evaluation.episode_faults("standard", "lh04_x", s, "long-horizon") for s in range(400)]
+    assert set(lh) == {t for t, _ in evaluation.LONG_HORIZON_FAULT_MIX}
+    assert 0.1 < lh.count("") / len(lh) < 0.3      # long-horizon episodes meet more faults
     assert evaluation.episode_faults("none", "a", 1) == ""
     assert evaluation.episode_faults("grasp_slip", "a", 1) == "grasp_slip"
 
