@@ -100,6 +100,7 @@ class Agent:
         self.motion = MotionService(self.kin, planner_cfg)
         self.sosg = SOSG()
         self._stop = False
+        self._ids_before_act: set[str] = set()
         self.ctx = ToolContext(body=body, kinematics=self.kin, planner=self.motion,
                                sosg=self.sosg, refresh=self._refresh,
                                speed_scale=cfg.speed_scale,
@@ -204,6 +205,8 @@ class Agent:
         op = Op.model_validate(_op(raw))
         tool = self.tools.get(op.tool)
         self.ctx.events = []
+        # What the graph held before this op: what the op's own looks add is new.
+        self._ids_before_act = {n.id for n in self.sosg.nodes(present_only=False)}
         n_motions = len(self.ctx.motions)
         t_tool = time.perf_counter()
         perception_before = self.timings_ms.get("perception", 0.0)
@@ -494,7 +497,7 @@ class Agent:
             self.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
             self.ctx.holding = None
         stamp = obs.stamp_s
-        known = {n.id for n in self.sosg.nodes(present_only=False)}
+        known = self._ids_before_act or {n.id for n in self.sosg.nodes(present_only=False)}
         self._scan()
         newcomers = [n for n in self.sosg.nodes(role=Role.MANIPULATABLE) if n.id not in known]
         for node in self.sosg.nodes(role=Role.MANIPULATABLE, present_only=False):
@@ -504,14 +507,17 @@ class Agent:
             if (node.last_seen_s >= stamp or node.id == self.ctx.holding
                     or not (node.present or node.id == subject)):
                 continue
-            # An object of its category that this rescan found new is where it went (its
-            # old place may lie where no frame saw it whole). The object the operation
+            # An object of its category that this rescan (or the failed op's own looks)
+            # found new is where it went (its old place may lie where no frame saw it
+            # whole). The object the operation
             # was about may also come back under another label (a fallen bread seen from
             # the side as a bread roll): any newcomer then, the nearest.
             same = [n for n in newcomers if n.category == node.category]
             found = same or (newcomers if node.id == subject else [])
             if found:
-                new = min(found, key=lambda n: float(np.linalg.norm(n.position_m - node.position_m)))
+                # A whole view before a cut-off fragment, then the nearest.
+                new = min(found, key=lambda n: (n.history[-1].source.endswith(":truncated"),
+                                                float(np.linalg.norm(n.position_m - node.position_m))))
                 newcomers.remove(new)
                 self._take_over(node, new)
                 continue

@@ -153,9 +153,11 @@ class RuleBrain:
         if strategy.startswith("regrasp"):
             if obj is None:
                 return None
-            extra: dict = {}
+            # The grasp the plan shaped for what comes next (a leaning grasp to pour) is
+            # taken again, only lower or wider.
+            extra = _shaping_of_last_grasp(request, _subject(op))
             if strategy == "regrasp_lower":
-                extra["lower_m"] = 0.008
+                extra["lower_m"] = round(float(extra.get("lower_m", 0.0)) + 0.008, 4)
             elif strategy == "regrasp_wider":
                 extra["aperture_m"] = round(min(0.06, obj.kinematic.aperture_m + 0.015), 4)
             ops = [grasp_op(obj, why=f"repair ({strategy}): grasp {obj.id} where it lies", **extra)]
@@ -424,6 +426,20 @@ def _find(sosg: SOSG, node_id: str, request: ReflectRequest) -> Optional[Node]:
     if not same:
         return None
     return min(same, key=lambda n: float(np.linalg.norm(n.position_m - lost.position_m)))
+
+
+GRASP_SHAPING_ARGS = ("lean_rad", "yaw_rad", "lower_m")
+"""move_to arguments that shape a grasp for the operation that follows it."""
+
+
+def _shaping_of_last_grasp(request: ReflectRequest, node_id: Optional[str]) -> dict:
+    """The shaping arguments (:data:`GRASP_SHAPING_ARGS`) of the latest grasp of
+    ``node_id`` in the trace, or {}."""
+    for entry in reversed(request.trace):
+        args = entry.get("args") or {}
+        if entry.get("node") == "act" and args.get("grasp") and args.get("node") == node_id:
+            return {k: args[k] for k in GRASP_SHAPING_ARGS if args.get(k) is not None}
+    return {}
 
 
 def _next_release(request: ReflectRequest) -> Optional[Op]:
