@@ -500,20 +500,22 @@ class Agent:
         known = self._ids_before_act or {n.id for n in self.sosg.nodes(present_only=False)}
         self._scan()
         newcomers = [n for n in self.sosg.nodes(role=Role.MANIPULATABLE) if n.id not in known]
-        for node in self.sosg.nodes(role=Role.MANIPULATABLE, present_only=False):
+        # The failed op's own object first: it is the one most likely to have moved.
+        for node in sorted(self.sosg.nodes(role=Role.MANIPULATABLE, present_only=False),
+                           key=lambda n: n.id != subject):
             # Only free objects vanish from where they were; a container or support that
             # was not re-detected (a fruit now lies in it) is still there. The subject
             # counts even if a tool already marked it gone (it fell from the fingers).
             if (node.last_seen_s >= stamp or node.id == self.ctx.holding
                     or not (node.present or node.id == subject)):
                 continue
-            # An object of its category that this rescan (or the failed op's own looks)
-            # found new is where it went (its old place may lie where no frame saw it
-            # whole). The object the operation
-            # was about may also come back under another label (a fallen bread seen from
-            # the side as a bread roll): any newcomer then, the nearest.
-            same = [n for n in newcomers if n.category == node.category]
-            found = same or (newcomers if node.id == subject else [])
+            # An object of its colour and category that this rescan (or the failed op's
+            # own looks) found new is where it went: its old place may lie where no frame
+            # saw it whole. The op's own object may also come back under another label
+            # (a fallen bread seen from the side as a bread roll): then any of its colour.
+            looks = [n for n in newcomers if _same_colour(n, node)]
+            same = [n for n in looks if n.category == node.category]
+            found = same or (looks if node.id == subject else [])
             if found:
                 # A whole view before a cut-off fragment, then the nearest.
                 new = min(found, key=lambda n: (n.history[-1].source.endswith(":truncated"),
@@ -689,6 +691,12 @@ def _validated(value, model):
     except ValidationError as exc:
         raise BrainOutputError(f"not a valid {model.__name__}: {exc.errors()[0]['msg']}",
                                raw=str(value)[:2000]) from None
+
+
+def _same_colour(a: Node, b: Node) -> bool:
+    """Whether two nodes may show the same object by colour (unknown matches anything)."""
+    ca, cb = a.physical.colour, b.physical.colour
+    return not ca or not cb or ca == cb
 
 
 def _grasped(op: dict) -> Optional[str]:

@@ -17,7 +17,8 @@ form, e.g. ``"grasp_slip,depth_noise_burst:frames=3"``):
 ``target_displaced``
     The first time the gripper is commanded to close near the target, the target is
     moved, before the fingers move, by a seeded ``min_shift_m .. max_shift_m`` in a
-    seeded direction to a free, reachable table spot outside the fingers.
+    seeded direction to a free, reachable table spot outside the fingers (a vessel's
+    loose contents move with it).
 Neither grasp_slip nor target_displaced applies when the task's target is a fixed
 fixture (a cabinet, a button): the world logs them as skipped.
 
@@ -432,6 +433,7 @@ class FaultInjector:
         c = w.client
         pos, orn = p.getBasePositionAndOrientation(tgt.body_id, physicsClientId=c)
         pos = np.asarray(pos)
+        T_before = w.body_pose(tgt.body_id)
         # Same orientation, set down on the table top. A pad may have propped it up or
         # tilted it while the gripper came down: then its resting tilt, at today's heading.
         T_now = w.body_pose(tgt.body_id)
@@ -484,6 +486,7 @@ class FaultInjector:
             return
         xy, shift, angle = chosen
         p.resetBaseVelocity(tgt.body_id, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+        self._carry_contents(tgt.instance_id, T_before, w.body_pose(tgt.body_id))
         w.settle(f["settle_s"])
         now = w.body_pose(tgt.body_id)[:3, 3]
         self._log("target_displaced", object=tgt.instance_id,
@@ -493,6 +496,17 @@ class FaultInjector:
                   shift_m=round(float(shift), 4), direction_rad=round(float(angle), 4),
                   seeded_direction=bool(angle == angle0),
                   in_range=bool(shift <= f["max_shift_m"] + 1e-9))
+
+    def _carry_contents(self, instance_id: str, T_before: np.ndarray, T_after: np.ndarray) -> None:
+        """Move a vessel's loose contents (water drops) rigidly with it: a nudged bottle
+        keeps its water, it is not left hanging in the air where the bottle was."""
+        w = self.world
+        move = T_after @ np.linalg.inv(T_before)
+        for body in getattr(w, "particles", {}).get(instance_id, []):
+            xyz, orn = p.getBasePositionAndOrientation(body, physicsClientId=w.client)
+            p.resetBasePositionAndOrientation(body, list(move[:3, :3] @ np.asarray(xyz) + move[:3, 3]),
+                                              orn, physicsClientId=w.client)
+            p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=w.client)
 
     # -- observation faults -------------------------------------------------------------
 

@@ -5,7 +5,7 @@ import pytest
 
 from unimanip.errors import UnreachableError
 from unimanip.motion.kinematics import RobotKinematics
-from unimanip.motion.views import camera_pose_looking_at, look_at, project
+from unimanip.motion.views import camera_pose_looking_at, look_at, look_at_clear_of_fingers, project
 from unimanip.robots import get_robot
 
 K = np.array([[615.0, 0, 320], [0, 615.0, 240], [0, 0, 1]])
@@ -60,3 +60,15 @@ def test_scan_views_cover_the_placement_region(arm, region):
                 # (the bottom fifth of the image is the gripper's fingers)
                 seen |= uv is not None and 19 <= uv[0] <= 621 and 14 <= uv[1] <= 0.8 * 480
             assert seen, (x, y)
+
+
+def test_a_look_clear_of_the_fingers_centres_the_point_above_the_finger_band():
+    spec = get_robot("a1")
+    kin = RobotKinematics(spec)
+    point = (0.38, 0.12, 0.0)
+    view = look_at_clear_of_fingers(kin, point, spec.observe_q, margin=0.05, finger_band=0.22)
+    uv = project(view.base_T_camera, K, point)
+    # The free part of the image runs from the 5 % margin at the top to the 22 % band at
+    # the bottom: its centre is 41.5 % down, not 50 % (IK tolerance: a few pixels).
+    assert uv is not None and abs(uv[0] - 320) < 15
+    assert abs(uv[1] - 0.415 * 480) < 15

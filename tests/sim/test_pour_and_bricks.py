@@ -133,6 +133,19 @@ def test_drops_stay_in_the_bottle_while_it_is_carried(small_config):
         assert all(_inside_bottle(world, q) for q in _drops(world))
 
 
+def test_a_displaced_bottle_keeps_its_water(small_config):
+    from unimanip.sim.faults import parse_faults
+
+    cfg = small_config.model_copy(update={"faults": parse_faults("target_displaced")})
+    with SimWorld(named_scenes()[POUR], seed=4, config=cfg) as world:
+        world.faults._displace()
+        (entry,) = world.fault_log
+        assert entry["in_range"] and entry["shift_m"] >= 0.04
+        world.settle(1.0)
+        assert all(_inside_bottle(world, q) for q in _drops(world))
+        assert judge(world).measures["particles_in_vessel"] == 30
+
+
 def test_pour_judge_counts_the_drops_in_the_bowl(small_config):
     with SimWorld(named_scenes()[POUR], seed=0, config=small_config) as world:
         bowl = world.objects["blue_bowl"]
