@@ -31,7 +31,7 @@ import numpy as np
 
 from unimanip.embodiment import Observation
 from unimanip.errors import ConfigError
-from unimanip.memory.sosg import SOSG, Physical, Role
+from unimanip.memory.sosg import SOSG, Node, Physical, Role
 from unimanip.perception.geometry import masked_points, object_geometry
 from unimanip.perception.parts import attach_parts, bar_like
 from unimanip.perception.rings import fold_rings_and_poles
@@ -200,6 +200,8 @@ class Perception:
             twin_cut = _cut(twin)
             if truncated and (not twin_cut or _area(geom.extents_m) <= _area(twin.kinematic.extents_m)):
                 return twin.id, False
+            if not truncated and twin_cut and _fragment_of(geom, twin):
+                return twin.id, False
             if twin.role is Role.ARTICULATED and twin.parts:
                 # Recognised by its parts (a cabinet by its drawer handle): it stays what
                 # it is, whatever the next look at it alone suggests.
@@ -269,6 +271,22 @@ class Perception:
             if overlap > best_overlap:
                 best, best_overlap = cand.mask, overlap
         return best if best_overlap >= 0.5 else None
+
+
+FRAGMENT_HEIGHT_RATIO = 0.4
+"""A whole view less than this share of the height a cut view of the same object showed
+is a fragment of it, not a better view (see :func:`_fragment_of`)."""
+FRAGMENT_MIN_HEIGHT_M = 0.05
+"""... when the cut view showed at least this height, metres."""
+
+
+def _fragment_of(geom: ObjectGeometry, twin: Node) -> bool:
+    """Whether a whole view (``geom``) shows only a piece of what a cut view of ``twin``
+    showed: a cut-off view can make an object look shorter across, never lower, so a
+    whole view far lower than it saw only a top part -- the rim of a clear, thin-walled
+    bottle straight below the camera, the body lost in the table's depth."""
+    cut_h = float(twin.kinematic.extents_m[2])
+    return cut_h >= FRAGMENT_MIN_HEIGHT_M and float(geom.extents_m[2]) < FRAGMENT_HEIGHT_RATIO * cut_h
 
 
 TOP_FACE_BAND_M = 0.005

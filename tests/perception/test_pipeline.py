@@ -91,3 +91,24 @@ def test_a_frame_the_backend_cannot_use_adds_nothing_and_says_why():
     res = Perception("classic").perceive(blank, sosg=graph)
     assert len(graph) == 0 and not res.detections
     assert res.frame_errors and "frame 0" in res.frame_errors[0]
+
+
+def _box_points(centre, extents, n=400, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.asarray(centre) + (rng.random((n, 3)) - 0.5) * np.asarray(extents)
+
+
+def test_a_whole_view_far_lower_than_a_cut_view_is_a_fragment_of_it():
+    from unimanip.perception.geometry import object_geometry
+    from unimanip.perception.pipeline import _fragment_of
+
+    from unimanip.memory.sosg import SOSG
+
+    g = SOSG()
+    tall = g.add_node("bottle", np.eye(4), (0.045, 0.045, 0.13))
+    rim = object_geometry(_box_points((0.0, 0.0, 0.118), (0.026, 0.012, 0.014)), table_z_m=0.11)
+    body = object_geometry(_box_points((0.0, 0.0, 0.065), (0.045, 0.045, 0.13)))
+    assert _fragment_of(rim, tall)          # the rim of a clear bottle seen from right above
+    assert not _fragment_of(body, tall)     # the whole bottle
+    low = g.add_node("cube", np.eye(4), (0.04, 0.04, 0.04))
+    assert not _fragment_of(object_geometry(_box_points((0, 0, 0.005), (0.04, 0.04, 0.01))), low)

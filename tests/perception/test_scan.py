@@ -32,3 +32,4 @@ def test_the_handle_look_aims_in_front_of_the_face_towards_the_robot(yaw):
     assert abs(local[axis]) == pytest.approx(half[axis] + HANDLE_LOOK_AHEAD_M)
     assert abs(local[1 - axis]) < 1e-9
     assert np.linalg.norm(point[:2]) < np.linalg.norm(cab.position_m[:2])
+
