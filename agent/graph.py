@@ -108,7 +108,8 @@ class Agent:
                                rng=np.random.default_rng(cfg.seed),
                                stop_requested=lambda: self._stop)
         self.verifier = Verifier(body, self.sosg, look=self._look,
-                                 reperceive=cfg.reperceive_after_release)
+                                 reperceive=cfg.reperceive_after_release,
+                                 rescan=self._rescan)
         self.timings_ms: dict[str, float] = {}
         """Wall time per category: perception, motion (tools), brain, memory, agent."""
         self._conn = None
@@ -472,6 +473,13 @@ class Agent:
         self._add("perception", t)
         return len(out.frames)
 
+    def _rescan(self, subject: Optional[str] = None) -> Optional[float]:
+        """A scan for the verifier (what the op was about, re-identified if seen anew):
+        the stamp its frames count from."""
+        stamp = self.body.state().stamp_s
+        self._scan_and_reidentify(stamp, subject, mark_gone=False)
+        return stamp
+
     def _refresh(self, obs: Observation):
         t = time.perf_counter()
         res = self.perception.perceive(obs, sosg=self.sosg)
@@ -496,7 +504,12 @@ class Agent:
         if obs.gripper_opening_m < 0.002 and self.ctx.holding:
             self.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
             self.ctx.holding = None
-        stamp = obs.stamp_s
+        self._scan_and_reidentify(obs.stamp_s, subject, mark_gone=True)
+
+    def _scan_and_reidentify(self, stamp: float, subject: Optional[str], mark_gone: bool) -> None:
+        """Rescan; an object not seen again since ``stamp`` takes over a node the scan (or
+        the last op's looks) created for it, and with ``mark_gone`` one whose place a
+        frame saw whole and empty is marked gone."""
         known = self._ids_before_act or {n.id for n in self.sosg.nodes(present_only=False)}
         self._scan()
         newcomers = [n for n in self.sosg.nodes(role=Role.MANIPULATABLE) if n.id not in known]
@@ -526,7 +539,7 @@ class Agent:
             # Else gone if some frame saw all of where it was, clear of the image borders
             # and the fingers (an object at a frame's edge is often just not detected).
             corners = box_corners(node.position_m, node.kinematic.extents_m, node.pose[:3, :3])
-            if any(all(in_view(f, c) for c in corners) for f in self.ctx.frames):
+            if mark_gone and any(all(in_view(f, c) for c in corners) for f in self.ctx.frames):
                 self.sosg.mark_absent(node.id, self.body.state().stamp_s, source="reflect")
         self.sosg.relations_from_geometry(self.body.state().stamp_s)
 

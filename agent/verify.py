@@ -36,15 +36,19 @@ _REL = {ExpectKind.IN: Relation.IN, ExpectKind.ON: Relation.ON, ExpectKind.NEAR:
 
 class Verifier:
     """Builds the evidence for one op. ``look`` re-perceives around a point (F_b) and
-    returns the stamp of the new observation (None when no look was possible)."""
+    returns the stamp of the new observation (None when no look was possible);
+    ``rescan(subject)`` re-perceives the whole table from the scan views (re-identifying
+    ``subject`` if it is seen anew) and returns the stamp from which its frames count."""
 
     def __init__(self, body: Embodiment, sosg: SOSG,
                  look: Optional[Callable[[np.ndarray], Optional[float]]] = None,
-                 reperceive: bool = True) -> None:
+                 reperceive: bool = True,
+                 rescan: Optional[Callable[[Optional[str]], Optional[float]]] = None) -> None:
         self.body = body
         self.sosg = sosg
         self.look = look
         self.reperceive = reperceive
+        self.rescan = rescan
 
     def evidence(self, op: Op, result: ToolResult) -> Verdict:
         checks: dict[str, bool] = {"tool succeeded": bool(result.ok)}
@@ -86,6 +90,14 @@ class Verifier:
                     ok = self._merged_stack(e, result, stamp)
                     if ok:
                         name += " (seen merged with it)"
+                if not ok and stamp is not None and self.rescan is not None \
+                        and not self._seen_since(e.subject, stamp):
+                    # Not seen at all from right above: walls can hide what went down a
+                    # narrow opening from so close. The scan views look in from the side.
+                    stamp = self.rescan(e.subject)
+                    ok, why = self._relation(e, stamp)
+                    if ok:
+                        name += " (seen from the scan views)"
                 checks[name] = ok
                 if not ok:
                     reasons.append(why)
@@ -105,6 +117,12 @@ class Verifier:
         return Verdict(success=success, checks=checks,
                        reason="ok" if success else (reasons[0] if reasons else "a check failed"),
                        measures=measures)
+
+    def _seen_since(self, node_id: Optional[str], stamp: float) -> bool:
+        if node_id is None or node_id not in self.sosg:
+            return False
+        node = self.sosg.get(node_id)
+        return node.present and node.last_seen_s >= stamp - 1e-6
 
     def _merged_stack(self, e: Expect, result: ToolResult, stamp: float) -> bool:
         """A placed object seen as one with what it rests on: a freshly seen node over the
