@@ -157,8 +157,9 @@ class MoveTo(Tool):
         if args.lean_rad:
             goals = self._lean_goals(node, goal, args.lean_rad, ctx)
         else:
-            goals = [goal] if args.yaw_rad is not None else \
-                [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
+            # A given heading also works turned by pi (the fingers close the same way).
+            goals = [goal, top_down(goal[:3, 3], args.yaw_rad + math.pi)] if args.yaw_rad is not None \
+                else [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
         width = args.aperture_m or node.kinematic.aperture_m
         ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
         corners = box_corners(node.position_m, node.kinematic.extents_m)
@@ -469,11 +470,16 @@ class MoveTo(Tool):
         # its narrow side: its long axis is the tcp's x) up with the container's long
         # axis, ready to go down into a narrow opening.
         along = node.kinematic.yaw_rad if ctx.holding and node.role is Role.CONTAINER else 0.0
-        yaw = args.yaw_rad if args.yaw_rad is not None else natural_yaw(p[:2], along, math.pi)
-        goal = top_down(p, yaw)
+        if args.yaw_rad is not None:
+            goals = [top_down(p, args.yaw_rad)]
+        else:
+            # Both headings of a two-finger gripper, the natural one first: the other may
+            # be the one the wrist reaches without passing a joint limit.
+            yaw = natural_yaw(p[:2], along, math.pi)
+            goals = [top_down(p, yaw), top_down(p, yaw + math.pi)]
         views = frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
         speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
-        _, res = _first_that_plans(ctx, [goal], f"above {node.id}", views, (), speed)
+        goal, res = _first_that_plans(ctx, goals, f"above {node.id}", views, (), speed)
         follow_held(ctx, self.name)
         return res or ToolResult(True, f"above {node.id}", data={"goal_T": goal.tolist()},
                                  moved=True)
