@@ -20,7 +20,7 @@ import numpy as np
 
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.errors import UniManipError
-from unimanip.memory.sosg import SOSG, Role
+from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.motion.views import look_at, look_at_clear_of_fingers, scan_views
@@ -96,7 +96,7 @@ def scan(body: Embodiment, perception: Perception, queries: Sequence[str] = (),
     return out
 
 
-def _before_face(cab) -> np.ndarray:
+def _before_face(cab: Node) -> np.ndarray:
     """A table point (F_b) in front of the face of ``cab`` that looks at the robot's base:
     where its drawer front and handle are when it is made to be opened from here."""
     R = cab.pose[:3, :3]

@@ -197,7 +197,8 @@ def _long_horizon_table(runs: Sequence[dict[str, Any]], note: str) -> TableData:
         rows.append([d["title"], str(n)] + [_pct(d["sr"][lbl]["sr"]) if lbl in d["sr"] else "--"
                                             for lbl in labels] + [_paper(v) for v in p])
     pa = PAPER["long-horizon_average"]
-    avg = ["Average", str(sum(r["episodes"] for r in runs))] + [_pct(r["sr"]) for r in runs] + \
+    # n is per run, as in the task rows (every variant and agent ran the same episodes).
+    avg = ["Average", str(max(r["episodes"] for r in runs))] + [_pct(r["sr"]) for r in runs] + \
         [_paper(v) for v in pa]
     return TableData(SUITE_TITLES["long-horizon"], cols, rows, note, avg)
 
