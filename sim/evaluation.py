@@ -311,15 +311,11 @@ def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, A
 
 
 def _mixes_by_suite() -> list[tuple[tuple[tuple[str, float], ...], list[str]]]:
-    out: list[tuple[tuple[tuple[str, float], ...], list[str]]] = []
+    """Each distinct fault mix with the suites that use it, in :data:`FAULT_MIXES` order."""
+    groups: dict[tuple[tuple[str, float], ...], list[str]] = {}
     for suite, mix in FAULT_MIXES.items():
-        for known, suites in out:
-            if known == mix:
-                suites.append(suite)
-                break
-        else:
-            out.append((mix, [suite]))
-    return out
+        groups.setdefault(mix, []).append(suite)
+    return list(groups.items())
 
 
 # -- one episode (runs in a worker process) ---------------------------------------------------
