@@ -149,8 +149,7 @@ class Verifier:
     def _relation(self, e: Expect, stamp: Optional[float]) -> tuple[bool, str]:
         if e.subject not in self.sosg or e.reference not in self.sosg:
             return False, f"{e.subject} or {e.reference} is not in the scene graph"
-        subj = self.sosg.get(e.subject)
-        if stamp is not None and (not subj.present or subj.last_seen_s < stamp - 1e-6):
+        if stamp is not None and not self._seen_since(e.subject, stamp):
             return False, f"{e.subject} was not seen {e.kind.value} {e.reference} on looking again"
         rels = self.sosg.relation_between(e.subject, e.reference)
         if _REL[e.kind] in rels or (e.kind is ExpectKind.NEAR and Relation.NEXT_TO in rels):

@@ -121,17 +121,15 @@ def scan_views(kin: RobotKinematics, q_seed: Sequence[float],
     covers only the rest and sits that much nearer the robot. ``intrinsics`` (a
     CameraIntrinsics) sets the footprint; the D435 colour camera's by default.
     """
-    fx, w, h = (615.0, 640, 480) if intrinsics is None else \
-        (intrinsics.fx, intrinsics.width, intrinsics.height)
     # The height the arm can look straight down from, tried at the region's far left
     # corner (the hardest to reach); the number of views follows from its footprint.
     corner = (region_x_m[1] - 0.1, region_y_m[1] - 0.1, 0.0)
     height_m = look_at(kin, corner, q_seed, height_m=height_m, tilt_rad=0.0,
                        yaw_rad=0.0).height_m
-    across, along = footprint_m(height_m, fx, w, h)
+    across, along = footprint_m(height_m, *_image_size(intrinsics))
     views, q = [], np.asarray(q_seed, dtype=float)
     usable_along = along * (1.0 - margin - finger_band)
-    shift = (finger_band - margin) * along / 2.0
+    shift = _finger_band_shift_m(along, margin, finger_band)
     xs = [x - shift for x in _centres(region_x_m, usable_along)][::-1]   # far row first
     ys = _centres(region_y_m, across * (1.0 - 2.0 * margin))[::-1]  # left to right
     for x in xs:
@@ -151,12 +149,24 @@ def look_at_clear_of_fingers(kin: RobotKinematics, point_m: Sequence[float],
     the part of the image the fingers leave free, not at the image centre: a box centred
     in the image reaches into the bottom ``finger_band`` sooner and reads as cut off.
     Raises UnreachableError like :func:`look_at`."""
-    fx, w, h = (615.0, 640, 480) if intrinsics is None else \
-        (intrinsics.fx, intrinsics.width, intrinsics.height)
-    along = footprint_m(height_m - float(point_m[2]), fx, w, h)[1]
-    shift = (finger_band - margin) * along / 2.0
+    along = footprint_m(height_m - float(point_m[2]), *_image_size(intrinsics))[1]
+    shift = _finger_band_shift_m(along, margin, finger_band)
     aim = (float(point_m[0]) - shift, float(point_m[1]), float(point_m[2]))
     return look_at(kin, aim, q_seed, height_m=height_m, tilt_rad=0.0, yaw_rad=0.0)
+
+
+def _image_size(intrinsics=None) -> tuple[float, int, int]:
+    """(fx, width, height) of ``intrinsics``, the D435 colour camera's when None."""
+    if intrinsics is None:
+        return 615.0, 640, 480
+    return intrinsics.fx, intrinsics.width, intrinsics.height
+
+
+def _finger_band_shift_m(along_m: float, margin: float, finger_band: float) -> float:
+    """How far towards the robot (-x) to aim a straight-down view so that a point lands at
+    the centre of the image part between the top ``margin`` and the bottom
+    ``finger_band`` (fractions), for a view ``along_m`` long on the table, metres."""
+    return (finger_band - margin) * along_m / 2.0
 
 
 def _centres(interval: tuple[float, float], usable: float) -> list[float]:

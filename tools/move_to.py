@@ -158,7 +158,7 @@ class MoveTo(Tool):
             goals = self._lean_goals(node, goal, args.lean_rad, ctx)
         else:
             # A given heading also works turned by pi (the fingers close the same way).
-            goals = [goal, top_down(goal[:3, 3], args.yaw_rad + math.pi)] if args.yaw_rad is not None \
+            goals = both_headings(goal[:3, 3], args.yaw_rad) if args.yaw_rad is not None \
                 else [top_down(goal[:3, 3], y) for y in self._grasp_yaws(node, goal, ctx)] or [goal]
         width = args.aperture_m or node.kinematic.aperture_m
         ctx.body.set_gripper(min(spec.gripper_max_width_m, width + APERTURE_MARGIN_M))
@@ -473,10 +473,9 @@ class MoveTo(Tool):
         if args.yaw_rad is not None:
             goals = [top_down(p, args.yaw_rad)]
         else:
-            # Both headings of a two-finger gripper, the natural one first: the other may
-            # be the one the wrist reaches without passing a joint limit.
-            yaw = natural_yaw(p[:2], along, math.pi)
-            goals = [top_down(p, yaw), top_down(p, yaw + math.pi)]
+            # The natural heading first: the other may be the one the wrist reaches
+            # without passing a joint limit.
+            goals = both_headings(p, natural_yaw(p[:2], along, math.pi))
         views = frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
         speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
         goal, res = _first_that_plans(ctx, goals, f"above {node.id}", views, (), speed)
@@ -486,6 +485,12 @@ class MoveTo(Tool):
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+def both_headings(position_m, yaw_rad: float) -> list[np.ndarray]:
+    """Top-down tcp poses at ``position_m`` (F_b) with ``yaw_rad`` and turned by pi: a
+    two-finger gripper closes the same way at both, the wrist may reach only one."""
+    return [top_down(position_m, yaw_rad), top_down(position_m, yaw_rad + math.pi)]
 
 
 def leaning(T: np.ndarray, lean_rad: float) -> np.ndarray:
