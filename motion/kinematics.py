@@ -14,7 +14,9 @@ paper's relaxed-IK ladder (strict tolerances, then x5 / x2) is built on top of t
 
 from __future__ import annotations
 
+import functools
 import math
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Optional, Sequence, Union
 
@@ -118,6 +120,12 @@ class RobotKinematics:
     def fk(self, q: Sequence[float]) -> np.ndarray:
         """(4, 4) pose ``base_T_tcp`` at ``q``."""
         return self.frame_pose(q, self.spec.tcp_frame)
+
+    def collision_points(self, link: str) -> np.ndarray:
+        """(K, 3) points in ``link``'s frame, metres, spanning its URDF collision shapes:
+        each shape's centre and the corners of a box, the rims of a cylinder (eight
+        points round each end) and the six poles of a sphere. (0, 3) when it has none."""
+        return collision_points(self.spec.urdf_path, link)
 
     def jacobian(self, q: Sequence[float], frame: Optional[str] = None) -> np.ndarray:
         """(6, n) Jacobian of ``frame`` (default tcp) at ``q``, LOCAL_WORLD_ALIGNED.
@@ -307,3 +315,56 @@ class RobotKinematics:
             raise KinematicsError("IK weights (lambda_p, lambda_r) must be positive; "
                                   f"got {weights}")
         return np.array([wp, wp, wp, wr, wr, wr])
+
+
+def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
+                              math.cos(y), math.sin(y))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _shape_points(geometry) -> np.ndarray:
+    box, cyl, sph = (geometry.find(t) for t in ("box", "cylinder", "sphere"))
+    if box is not None:
+        half = np.array([float(v) for v in box.get("size").split()]) / 2
+        corners = [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+        return np.vstack([[0.0, 0.0, 0.0], np.array(corners) * half])
+    if cyl is not None:
+        r, h = float(cyl.get("radius")), float(cyl.get("length"))
+        a = np.linspace(0, 2 * math.pi, 8, endpoint=False)
+        rim = np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        return np.vstack([[0.0, 0.0, 0.0]] + [np.column_stack([rim, np.full(8, z)])
+                                                for z in (-h / 2, h / 2)])
+    if sph is not None:
+        r = float(sph.get("radius"))
+        return np.vstack([np.zeros(3), np.eye(3) * r, -np.eye(3) * r])
+    return np.zeros((0, 3))
+
+
+@functools.lru_cache(maxsize=64)
+def _collision_points_cached(urdf_path: str, link: str) -> tuple[tuple[float, float, float], ...]:
+    root = ET.parse(urdf_path).getroot()
+    out = []
+    for el in root.findall("link"):
+        if el.get("name") != link:
+            continue
+        for col in el.findall("collision"):
+            geom = col.find("geometry")
+            if geom is None:
+                continue
+            origin = col.find("origin")
+            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+            pts = _shape_points(geom) @ _rpy_matrix(*rpy).T + np.asarray(xyz)
+            out.extend(tuple(map(float, p)) for p in pts)
+    return tuple(out)
+
+
+def collision_points(urdf_path, link: str) -> np.ndarray:
+    """(K, 3) points on ``link``'s collision shapes in the URDF at ``urdf_path`` (see
+    :meth:`RobotKinematics.collision_points`)."""
+    pts = _collision_points_cached(str(urdf_path), link)
+    return np.asarray(pts, dtype=float).reshape(-1, 3)

@@ -60,6 +60,10 @@ log = logging.getLogger(__name__)
 
 _CHECK_FRAMES = ("gripper_base", "wrist_camera_link")
 """Robot frames besides the tcp whose positions the final check looks up in Φ."""
+HOUSING_CLEARANCE_M = 0.001
+"""The points of the checked frames' collision shapes must be out of every voxel seen
+occupied (Φ there counts as 0, elsewhere as free); check_clearance_m is for the frames'
+origins."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,9 @@ class PlannerConfig:
     """CFP: plan around the occupancy. False = V1's straight line, unchecked."""
     r_safe_m: float = 0.05
     """Clearance the searched part keeps from every occupied voxel, Φ(u) >= r_safe, metres."""
+    held_clearance_m: float = 0.02
+    """Clearance the searched part of a carry keeps around the held object's points
+    (:mod:`unimanip.motion.held`), metres; at most r_safe."""
     dock_clearance_m: float = 0.01
     """Clearance the straight escape and dock segments keep, metres."""
     max_dock_m: float = 0.25
@@ -105,6 +112,10 @@ class PlannerConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"PlannerConfig.{name} must be a positive number; got {v!r}")
+        if not (isinstance(self.held_clearance_m, (int, float))
+                and 0 <= self.held_clearance_m <= self.r_safe_m):
+            raise ConfigError(f"PlannerConfig.held_clearance_m must be in [0, r_safe_m]; got "
+                              f"{self.held_clearance_m!r}")
         if self.check_clearance_m < 0:
             raise ConfigError("PlannerConfig.check_clearance_m must be >= 0")
         if self.speed_scale > 1:
@@ -159,6 +170,10 @@ class MotionPlanner:
         self._vmax = np.asarray(self.spec.velocity_limits, dtype=float)
         self._amax = np.full(self.spec.dof, self.config.acceleration_limit_radps2)
         self._check_frames = tuple(f for f in _CHECK_FRAMES if f in kinematics.frame_names)
+        # Each checked frame is looked up at its origin and over its collision shapes (a
+        # camera housing 9 cm long clears an obstacle by less than its origin does).
+        self._check_points = {f: np.vstack([np.zeros((1, 3)), kinematics.collision_points(f)])
+                              for f in self._check_frames}
 
     # --- the whole call ----------------------------------------------------------------
 
@@ -291,7 +306,7 @@ class MotionPlanner:
         min_clear = math.inf
         if cfg.collision_free:
             t = time.perf_counter()
-            min_clear = self._check(traj, phi, grid)
+            min_clear = self._check(traj, phi, grid, occupancy.occupied & ~occupancy.unknown)
             timings["check"] = (time.perf_counter() - t) * 1e3
         timings["plan"] = (time.perf_counter() - t_all) * 1e3
         timings["total"] = timings["plan"]
@@ -406,8 +421,11 @@ class MotionPlanner:
             prev = r.q
         return results
 
-    def _check(self, traj: JointTrajectory, phi: np.ndarray, grid: VoxelGrid) -> float:
-        """Smallest Φ over tcp/gripper/camera along the trajectory; raises if below the limit."""
+    def _check(self, traj: JointTrajectory, phi: np.ndarray, grid: VoxelGrid,
+               observed: Optional[np.ndarray] = None) -> float:
+        """Smallest Φ over tcp/gripper/camera along the trajectory; raises if below the
+        limit, or if a point of their collision shapes is in a voxel ``observed``
+        occupied (default: any occupied voxel, Φ = 0)."""
         q = traj.positions
         samples = [q[:1]]
         for a, b in zip(q[:-1], q[1:]):
@@ -416,20 +434,39 @@ class MotionPlanner:
             samples.append(a + s * (b - a))
         qs = np.vstack(samples)
         frames = (self.spec.tcp_frame, *self._check_frames)
-        pts = np.array([[self.kin.frame_pose(qi, f)[:3, 3] for f in frames] for qi in qs])
-        flat = pts.reshape(-1, 3)
+        local = [np.zeros((1, 3)), *(self._check_points[f] for f in self._check_frames)]
+        owner = np.concatenate([np.full(len(o), i) for i, o in enumerate(local)])
+        pts = []
+        for qi in qs:
+            for f, offsets in zip(frames, local):
+                T = self.kin.frame_pose(qi, f)
+                pts.append(offsets @ T[:3, :3].T + T[:3, 3])
+        flat = np.vstack(pts)
+        # Frame origins keep check_clearance_m (Φ interpolated); the points of their
+        # collision shapes must only stay out of what was *seen* occupied: a housing
+        # corner near the table at a grasp is next to the conservative unknown space
+        # by design (the tcp's own clearance covers that).
+        is_origin = np.concatenate([[True], *[[True] + [False] * (len(o) - 1) for o in local[1:]]])
+        origin = np.tile(is_origin, len(qs))
+        need = np.where(origin, self.config.check_clearance_m, HOUSING_CLEARANCE_M)
         inside = grid.contains(flat)
         vals = np.full(len(flat), np.inf)
-        if inside.any():
-            vals[inside] = esdf_at(phi, grid, flat[inside], method="trilinear")
-        worst = int(np.argmin(vals))
+        if (inside & origin).any():
+            vals[inside & origin] = esdf_at(phi, grid, flat[inside & origin], method="trilinear")
+        shape = inside & ~origin
+        if shape.any():
+            idx = grid.index_of(flat[shape])
+            hit = (observed if observed is not None else np.asarray(phi) <= 0)[
+                idx[:, 0], idx[:, 1], idx[:, 2]]
+            vals[shape] = np.where(hit, 0.0, np.inf)
+        worst = int(np.argmin(vals - need))
         min_clear = float(vals[worst])
-        if min_clear < self.config.check_clearance_m:
-            frame = frames[worst % len(frames)]
+        if min_clear < need[worst]:
+            frame = frames[int(owner[worst % len(owner)])]
             raise TrajectoryCheckError(
                 f"the planned trajectory brings the {frame} within {min_clear:.3f} m of an "
                 f"occupied voxel at {np.round(flat[worst], 3).tolist()} m (sample "
-                f"{worst // len(frames)} of {len(qs)}; limit {self.config.check_clearance_m} m); "
+                f"{worst // len(owner)} of {len(qs)}; limit {need[worst]} m); "
                 "it was not executed. Exclude what the gripper is meant to touch, or raise r_safe")
         return min_clear
 

@@ -69,16 +69,21 @@ clutter): (fault text, probability); half of the episodes run clean, the rest me
 fault the agent must detect and repair."""
 
 LONG_HORIZON_FAULT_MIX: tuple[tuple[str, float], ...] = (
-    ("", 0.2),
-    ("grasp_slip", 0.3),
-    ("target_displaced", 0.3),
+    ("", 0.15),
+    ("grasp_slip", 0.25),
+    ("target_displaced", 0.25),
     ("depth_noise_burst", 0.1),
     ("perception_miss", 0.1),
+    ("tight_clearance", 0.15),
 )
-"""The draw for the long-horizon suite (Table VI's ablation). Its tasks take two or three
+"""The draw for the long-horizon suite (Table VI's ablation), so that V1, V2 and V3 differ
+for the paper's reasons: slips and displaced targets (which only FDR repairs), depth
+noise on the clear bottles and metal-jacketed batteries, and tight clearances (a post on
+the carry's straight line, which only CFP goes around). Its tasks take two or three
 grasps, each as exposed as the single grasp of a pick-and-place task, so an episode
-meets a fault more often: a fifth run clean. A fixed cabinet or button can neither slip
-nor be displaced, so those draws leave its episode clean (the world logs them skipped)."""
+meets a fault more often. A fixed cabinet or button can neither slip nor be displaced
+nor be carried past a post, so those draws leave its episode clean (the world logs them
+skipped); so does a layout with no room for the post."""
 
 FAULT_MIXES: dict[str, tuple[tuple[str, float], ...]] = {
     "vla": STANDARD_FAULT_MIX, "clutter": STANDARD_FAULT_MIX,

@@ -26,7 +26,20 @@ fixture (a cabinet, a button): the world logs them as skipped.
     A window of ``frames`` consecutive observations, starting a seeded 0 ..
     ``start_within - 1`` frames after the first gripper command, gets heavy depth
     noise: Gaussian ``sigma_m``, ``hole_fraction`` of the pixels dropped to 0 and
-    ``streaks`` flying-pixel streaks. Colour is unchanged.
+    ``streaks`` flying-pixel streaks. On top of that, what an active-stereo camera does
+    to non-matte surfaces (an object's ``surface`` in the library): a *transparent*
+    object (a clear bottle) reads the depth of what is behind it (with ``see_through``
+    = 1), a *reflective* one (a metal-jacketed battery) loses ``reflective_hole_fraction``
+    of its pixels and the rest scatter by ``reflective_sigma_m``. Colour is unchanged.
+``tight_clearance``
+    A tall, fixed post (``height_m``, radius ``radius_m``, dark grey) stands on the
+    table on the straight line from the first carried object to its container, a
+    seeded ``min_fraction .. max_fraction`` of the way, at least ``task_gap_m`` from
+    those two objects' footprints and ``min_gap_m`` from the others' (moved sideways up to ``max_offset_m`` if the line has no
+    such spot). It is there from the first frame, in plain view: a carry that plans
+    around what it sees passes it, a straight or joint-space move from the object to
+    its container runs into it. Skipped (logged) for a task that carries nothing (a
+    drawer, a button) or when no spot keeps the gap.
 ``perception_miss``
     The first ``frames`` observations are rendered with the target moved far out of
     view and put back (same pose and velocity) before anything steps: depth, colour,
@@ -62,7 +75,7 @@ if TYPE_CHECKING:  # pragma: no cover
 log = logging.getLogger(__name__)
 
 FAULT_KINDS: tuple[str, ...] = ("grasp_slip", "target_displaced", "depth_noise_burst",
-                                "perception_miss")
+                                "perception_miss", "tight_clearance")
 """Every fault kind, in the order the text form lists them."""
 
 MOVING_FAULTS: tuple[str, ...] = ("grasp_slip", "target_displaced")
@@ -89,9 +102,24 @@ FAULT_DEFAULTS: dict[str, dict[str, float | int]] = {
         "sigma_m": 0.015,
         "hole_fraction": 0.05,
         "streaks": 4,
+        "see_through": 1,       # 1: transparent objects read what is behind them
+        "reflective_hole_fraction": 0.5,
+        "reflective_sigma_m": 0.03,
     },
     "perception_miss": {
         "frames": 4,            # the first N observations miss the target (one scan)
+    },
+    "tight_clearance": {
+        # Taller than a carry at the 0.20 m transit height reaches over (with the held
+        # object below the fingers), lower than the fingertips of a look from 0.40 m
+        # (about 0.28 m) and than the 0.30 m ceiling a planned path may climb to.
+        "height_m": 0.24,
+        "radius_m": 0.02,
+        "min_gap_m": 0.03,      # from every other object's footprint (room for open fingers)
+        "task_gap_m": 0.035,    # from the carried object's and its container's footprints
+        "min_fraction": 0.2,    # of the way from the object to its container
+        "max_fraction": 0.8,
+        "max_offset_m": 0.08,   # sideways off the line, if no spot on it keeps the gap
     },
 }
 """Each kind's parameters and their defaults; ints stay ints (counts, frames)."""
@@ -142,9 +170,15 @@ class FaultSpec(BaseModel):
             filled[name] = value
         if self.kind == "target_displaced" and filled["min_shift_m"] > filled["max_shift_m"]:
             raise ValueError("fault target_displaced: min_shift_m must be <= max_shift_m")
+        if self.kind == "tight_clearance":
+            if not 0 <= filled["min_fraction"] <= filled["max_fraction"] <= 1:
+                raise ValueError("fault tight_clearance: need 0 <= min_fraction <= max_fraction <= 1")
+            if filled["height_m"] <= 0 or filled["radius_m"] <= 0:
+                raise ValueError("fault tight_clearance: height_m and radius_m must be > 0")
         if self.kind == "depth_noise_burst":
-            if filled["hole_fraction"] > 1:
-                raise ValueError("fault depth_noise_burst: hole_fraction must be in [0, 1]")
+            for name in ("hole_fraction", "reflective_hole_fraction", "see_through"):
+                if filled[name] > 1:
+                    raise ValueError(f"fault depth_noise_burst: {name} must be in [0, 1]")
             if filled["start_within"] < 1:
                 raise ValueError("fault depth_noise_burst: start_within must be >= 1")
         object.__setattr__(self, "params", filled)
@@ -270,6 +304,10 @@ class FaultInjector:
         if "depth_noise_burst" in self.faults:
             f = self.faults["depth_noise_burst"]
             self._burst_offset = int(self.rng["depth_noise_burst"].integers(f["start_within"]))
+        self.post_id: int | None = None
+        """pybullet body of the tight_clearance post (None without one)."""
+        if "tight_clearance" in self.faults:
+            self._place_post(self.faults["tight_clearance"])
 
     @property
     def active(self) -> bool:
@@ -508,6 +546,68 @@ class FaultInjector:
                                               orn, physicsClientId=w.client)
             p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=w.client)
 
+    # -- tight_clearance -----------------------------------------------------------------
+
+    def _post_spot(self, f: FaultSpec, pair: tuple[str, str]) -> np.ndarray | None:
+        """A spot for the post on the line ``start`` -> ``end`` (xy), or beside it: the
+        seeded fraction first, then the others nearest it; on the line before off it."""
+        w = self.world
+        rng = self.rng["tight_clearance"]
+        start, end = (w.object_pose(i)[:2, 3] for i in pair)
+        fractions = np.linspace(f["min_fraction"], f["max_fraction"], 9)
+        first = float(rng.uniform(f["min_fraction"], f["max_fraction"]))
+        fractions = sorted(fractions, key=lambda v: abs(v - first))
+        fractions.insert(0, first)
+        line = end - start
+        normal = np.array([-line[1], line[0]]) / max(float(np.linalg.norm(line)), 1e-9)
+        offsets = [0.0] + [s * d for d in np.arange(0.01, f["max_offset_m"] + 1e-9, 0.01)
+                           for s in (1.0, -1.0)]
+        boxes = [(w.object_aabb(i), f["task_gap_m"] if i in pair else f["min_gap_m"])
+                 for i in w.objects]
+        t = w.scene.table
+        r = f["radius_m"]
+        for off in offsets:
+            for frac in fractions:
+                xy = start + frac * line + off * normal
+                if not (t.x_offset_m + r <= xy[0] <= t.x_offset_m + t.size_m[0] - r
+                        and abs(xy[1]) <= t.size_m[1] / 2 - r):
+                    continue
+                # Distance from the post's circle to each object's footprint rectangle.
+                if all(float(np.hypot(*np.maximum(np.maximum(lo[:2] - xy, xy - hi[:2]), 0.0))) - r
+                       >= gap for (lo, hi), gap in boxes):
+                    return xy
+        return None
+
+    def _place_post(self, f: FaultSpec) -> None:
+        """Stand the post between the first carried object and its container."""
+        w = self.world
+        task = w.scene.task
+        # The first carry: the first goal's, or a pour's (the bottle to the bowl).
+        goals = task.all_goals
+        pair = (goals[0].target, goals[0].container) if goals else (task.target, task.container)
+        if pair[1] is None or w.objects[pair[0]].spec.is_fixture:
+            self._log("tight_clearance", skipped=f"the task carries nothing ({task.family.value})")
+            return
+        start = w.object_pose(pair[0])[:2, 3]
+        end = w.object_pose(pair[1])[:2, 3]
+        xy = self._post_spot(f, pair)
+        if xy is None:
+            self._log("tight_clearance", between=list(pair),
+                      skipped=f"no spot {f['min_gap_m']} m clear of every object near the line")
+            return
+        c, h, r = w.client, f["height_m"], f["radius_m"]
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=h,
+                                  rgbaColor=[0.22, 0.22, 0.24, 1.0], physicsClientId=c)
+        # Mass 0: fixed to the table, like a lamp stand or a shelf upright.
+        self.post_id = p.createMultiBody(0, col, vis, [float(xy[0]), float(xy[1]), h / 2],
+                                         physicsClientId=c)
+        p.changeDynamics(self.post_id, -1, lateralFriction=0.8, physicsClientId=c)
+        along = float(np.dot(xy - start, end - start) / max(float(np.dot(end - start, end - start)), 1e-12))
+        self._log("tight_clearance", between=list(pair),
+                  xy_m=[round(float(v), 4) for v in xy], height_m=h, radius_m=r,
+                  fraction=round(along, 3))
+
     # -- observation faults -------------------------------------------------------------
 
     def render(self, render_fn: Callable[[], RGBDFrame]) -> RGBDFrame:
@@ -526,22 +626,50 @@ class FaultInjector:
         if burst is not None and self._first_gripper_frame is not None:
             start = self._first_gripper_frame + self._burst_offset
             if start <= frame_no < start + burst["frames"]:
+                surfaces = self._surfaces(frame, render_fn, burst)
                 frame.depth = self._burst(frame.depth, burst)
-                self._log("depth_noise_burst", frame=frame_no, window=[start, start + burst["frames"]])
+                self._log("depth_noise_burst", frame=frame_no, window=[start, start + burst["frames"]],
+                          **surfaces)
         return frame
+
+    def _surfaces(self, frame: RGBDFrame, render_fn: Callable[[], RGBDFrame],
+                  f: FaultSpec) -> dict[str, list[str]]:
+        """The burst's effect on the transparent and reflective objects in ``frame``
+        (depth changed in place); returns which objects it changed, by surface."""
+        seen: dict[str, list] = {"transparent": [], "reflective": []}
+        for obj in self.world.objects.values():
+            if obj.spec.surface in seen and (frame.segmentation == obj.body_id).any():
+                seen[obj.spec.surface].append(obj)
+        rng = self.rng["depth_noise_burst"]
+        if seen["transparent"] and f["see_through"] >= 1:
+            behind = self._render_without([o.body_id for o in seen["transparent"]], render_fn)
+            mask = np.isin(frame.segmentation, [o.body_id for o in seen["transparent"]])
+            frame.depth[mask] = behind.depth[mask]
+        if seen["reflective"]:
+            mask = np.isin(frame.segmentation, [o.body_id for o in seen["reflective"]])
+            z = frame.depth[mask]
+            z = z + np.float32(f["reflective_sigma_m"]) * rng.standard_normal(z.shape, dtype=np.float32)
+            z[rng.random(z.shape) < f["reflective_hole_fraction"]] = 0.0
+            frame.depth[mask] = z
+        return {k: [o.instance_id for o in v] for k, v in seen.items() if v}
 
     def _render_without_target(self, render_fn: Callable[[], RGBDFrame]) -> RGBDFrame:
         """Render with the target far out of view, then put it back exactly (no step between)."""
-        w, body = self.world, self.target.body_id
-        c = w.client
-        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
-        lin, ang = p.getBaseVelocity(body, physicsClientId=c)
-        p.resetBasePositionAndOrientation(body, [pos[0], pos[1], pos[2] - 100.0], orn, physicsClientId=c)
+        return self._render_without([self.target.body_id], render_fn)
+
+    def _render_without(self, bodies: list[int], render_fn: Callable[[], RGBDFrame]) -> RGBDFrame:
+        """Render with ``bodies`` far out of view, then put them back exactly (no step between)."""
+        c = self.world.client
+        saved = [(b, *p.getBasePositionAndOrientation(b, physicsClientId=c),
+                  *p.getBaseVelocity(b, physicsClientId=c)) for b in bodies]
+        for b, pos, orn, _, _ in saved:
+            p.resetBasePositionAndOrientation(b, [pos[0], pos[1], pos[2] - 100.0], orn, physicsClientId=c)
         try:
             return render_fn()
         finally:
-            p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
-            p.resetBaseVelocity(body, lin, ang, physicsClientId=c)
+            for b, pos, orn, lin, ang in saved:
+                p.resetBasePositionAndOrientation(b, pos, orn, physicsClientId=c)
+                p.resetBaseVelocity(b, lin, ang, physicsClientId=c)
 
     def _burst(self, depth: np.ndarray, f: FaultSpec) -> np.ndarray:
         """Heavy depth corruption: Gaussian noise, holes and flying-pixel streaks."""

@@ -82,6 +82,10 @@ MAX_GRASP_WIDTH_M = 0.055
 """Widest object the 60 mm two-finger gripper may be asked to grasp (5 mm clearance)."""
 
 Role = Literal["manipulatable", "container", "both", "fixture"]
+Surface = Literal["matte", "transparent", "reflective"]
+"""How a surface looks to an active-stereo depth camera: ``matte`` reads true;
+``transparent`` (clear plastic) lets it see what is behind; ``reflective`` (metal,
+glaze) returns holes and outliers. Used by the depth_noise_burst fault."""
 Shape = Literal["sphere", "ellipsoid", "elongated", "box", "plate", "bowl", "basket",
                 "bottle", "ring", "peg_board", "cabinet", "button"]
 
@@ -130,6 +134,8 @@ class ObjectSpec:
     (cabinet, button)."""
     material: str
     """organic, plastic, ceramic, wicker, wood (or a material the YAML adds)."""
+    surface: Surface
+    """How the depth camera sees it (see :data:`Surface`)."""
     role: Role
     """``manipulatable`` (can be picked), ``container`` (things go in/on it), ``both``, or
     ``fixture`` (an articulated body with a fixed base: cabinet, button)."""
@@ -311,6 +317,7 @@ class _Entry(BaseModel):
     rgba: tuple[float, float, float, float]
     shape: Shape
     material: str
+    surface: Surface = "matte"
     role: Role
     extents_m: tuple[float, float, float]
     mass_kg: float = Field(gt=0, le=5)
@@ -438,7 +445,7 @@ def _spec_from_entry(name: str, entry: _Entry) -> ObjectSpec:
     spec = ObjectSpec(
         name=name, category=entry.category, colour=entry.colour,
         rgba=tuple(float(c) for c in entry.rgba), shape=entry.shape,
-        material=entry.material, role=entry.role,
+        material=entry.material, surface=entry.surface, role=entry.role,
         extents_m=tuple(float(e) for e in entry.extents_m), mass_kg=entry.mass_kg,
         lateral_friction=entry.lateral_friction, rolling_friction=entry.rolling_friction,
         spinning_friction=entry.spinning_friction, restitution=entry.restitution,

@@ -308,6 +308,8 @@ class SimWorld:
             return "floor"
         if body_id == self.robot_id:
             return "robot"
+        if body_id == getattr(getattr(self, "faults", None), "post_id", None):
+            return "post"
         for obj in self.objects.values():
             if obj.body_id == body_id:
                 return obj.instance_id

@@ -52,6 +52,7 @@ def test_fault_mix_is_seeded_and_covers_the_mix():
     lh = [evaluation.episode_faults("standard", "lh04_x", s, "long-horizon") for s in range(400)]
     assert set(lh) == {t for t, _ in evaluation.LONG_HORIZON_FAULT_MIX}
     assert 0.1 < lh.count("") / len(lh) < 0.3      # long-horizon episodes meet more faults
+    assert "tight_clearance" in lh and "tight_clearance" not in draws   # a post: CFP's case
     assert evaluation.episode_faults("none", "a", 1) == ""
     assert evaluation.episode_faults("grasp_slip", "a", 1) == "grasp_slip"
 

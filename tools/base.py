@@ -69,6 +69,9 @@ class ToolContext:
     """Node id the gripper holds, as far as the agent knows."""
     held_hang_m: float = 0.0
     """How far the held object reaches below the tcp, metres."""
+    held_in_tcp: Optional[tuple[str, np.ndarray]] = None
+    """(node id, (4, 4) pose of that object in the tcp frame as it was grasped): where a
+    held object is while the hand moves and turns. Stale once ``holding`` names another."""
     motions: list[dict[str, Any]] = field(default_factory=list)
     """One summary per executed trajectory (what, duration, waypoints, relaxed IK)."""
     speed_scale: float = 0.4

@@ -13,7 +13,8 @@ whose path is known to be clear because the arm just came along it, and for
 from __future__ import annotations
 
 import logging
-from dataclasses import replace
+import math
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 import numpy as np
@@ -22,6 +23,9 @@ from unimanip.embodiment import Embodiment, Observation, TrajectoryResult, Traje
 from unimanip.errors import (GoalBlockedError, NoPathError, OutsideWorkspaceError, PlanningError,
                              StartBlockedError, TrajectoryCheckError, UniManipError,
                              UnreachableError)
+from unimanip.memory.sosg import Role
+from unimanip.motion.esdf import compute_esdf
+from unimanip.motion.held import box_sample_points, carry_phi, headings_between
 from unimanip.motion.kinematics import RobotKinematics
 from unimanip.motion.occupancy import ExclusionBox, OccupancyMap, build_occupancy
 from unimanip.motion.planner import MotionPlanner, PlannedMotion, PlannerConfig
@@ -73,13 +77,29 @@ class MotionService:
 
     def plan(self, q_start, goal_T: np.ndarray, speed_scale: float,
              obs: Optional[Observation] = None, exclude: Sequence[ExclusionBox] = (),
-             straight: bool = False) -> PlannedMotion:
+             straight: bool = False, held: Optional[HeldReach] = None) -> PlannedMotion:
         """A checked trajectory to ``goal_T``: through the occupancy of ``obs`` (CFP on and
-        not ``straight``), else a straight line. Raises PlanningError subclasses."""
+        not ``straight``), else a straight line. With ``held``, the searched part keeps
+        the held object ``PlannerConfig.held_clearance_m`` clear as well as the tcp
+        r_safe (:mod:`unimanip.motion.held`). Raises PlanningError subclasses."""
         if straight or not self.config.collision_free or obs is None:
             return self.planner(False, speed_scale).plan(q_start, goal_T)
+        if held is not None:
+            exclude = [*exclude, held.box]
         occ = self.occupancy(obs, exclude)
-        return self.planner(True, speed_scale).plan(q_start, goal_T, occ)
+        planner = self.planner(True, speed_scale)
+        if held is None:
+            return planner.plan(q_start, goal_T, occ)
+        start_T = self.kin.fk(q_start)
+        headings = headings_between(yaw_of_T(start_T), yaw_of_T(np.asarray(goal_T)))
+        phi = carry_phi(compute_esdf(occ), occ.grid, held.points_m - start_T[:3, 3], headings,
+                        self.config.r_safe_m, self.config.held_clearance_m)
+        return planner.plan(q_start, goal_T, occ, phi_m=phi)
+
+
+def yaw_of_T(T: np.ndarray) -> float:
+    """Heading of a pose's x axis about F_b's z, radians."""
+    return math.atan2(T[1, 0], T[0, 0])
 
 
 def frames_seeing(frames: Sequence[Observation], points_m: np.ndarray, k: int = 3,
@@ -100,6 +120,28 @@ def frames_seeing(frames: Sequence[Observation], points_m: np.ndarray, k: int = 
         ranked.append(((seen, down, i), obs))
     ranked.sort(key=lambda r: r[0], reverse=True)
     return [obs for _, obs in ranked[:k]]
+
+
+TRANSIT_VIEW_STEP_M = 0.04
+"""Spacing of the table points under a transit that :func:`transit_views` counts, metres."""
+
+
+def transit_views(ctx, goal_m, points_m: Optional[np.ndarray] = None,
+                  k: int = 2) -> list[Observation]:
+    """The frames to plan a transit from the tcp to ``goal_m`` (F_b) through, best first:
+    those seeing the most of the straight way there and of the table under it (where
+    something standing in the way would be: a frame that missed it leaves it unknown,
+    and unknown space above the occupancy's ceiling counts as free) and of ``points_m``."""
+    now = ctx.body.state().base_T_tcp[:3, 3]
+    goal = np.asarray(goal_m, dtype=float)
+    n = max(2, int(np.ceil(np.linalg.norm((goal - now)[:2]) / TRANSIT_VIEW_STEP_M)) + 1)
+    way = np.linspace(now, goal, n)
+    # The way itself and the table under it: the view narrows towards the camera, so a
+    # frame that sees the table there may still cut off the top of a post standing on it.
+    pts = np.vstack([way, way * [1.0, 1.0, 0.0]])
+    if points_m is not None:
+        pts = np.vstack([pts, np.atleast_2d(points_m)])
+    return frames_seeing(ctx.frames, pts, k=k)
 
 
 def in_view(obs: Observation, point_m, margin: float = 0.06, finger_band: float = 0.22) -> bool:
@@ -229,11 +271,75 @@ def look_down_at(ctx, point_m, speed_scale: Optional[float] = None,
     except UniManipError as exc:
         ctx.log(f"no look at {label}: {exc}")
         return None
-    res = body.follow_joint_trajectory(smoothstep_move(
-        q, view.q, body.spec.velocity_limits, speed_scale or ctx.speed_scale))
+    speed = speed_scale or ctx.speed_scale
+    motion = _planned_look(ctx, q, view.q, speed, label)
+    trajectory = motion.trajectory if motion is not None else \
+        smoothstep_move(q, view.q, body.spec.velocity_limits, speed)
+    res = body.follow_joint_trajectory(trajectory, stop_on_contact=True)
     if not res.reached:
         ctx.log(f"look at {label}: {res.status.value} {res.message}")
         return None
     obs = body.observe()
     ctx.frames.append(obs)
     return obs
+
+
+def _planned_look(ctx, q, q_view, speed_scale: float, label: str) -> Optional[PlannedMotion]:
+    """With CFP on, the move to a look planned through the occupancy like any other
+    transit (a look above the container is where a carry goes first, with the held
+    object below the hand): through the frames that best see where the tcp is and where
+    it goes. None with CFP off (the variant moves in joint space, unchecked) or when no
+    frame gives a path (then the guarded joint move, which stops on contact)."""
+    if not ctx.planner.collision_free or not ctx.frames:
+        return None
+    goal_T = ctx.kinematics.fk(q_view)
+    last: Optional[PlanningError] = None
+    for view in transit_views(ctx, goal_T[:3, 3]):
+        try:
+            return ctx.planner.plan(q, goal_T, speed_scale, obs=view, held=held_reach(ctx))
+        except PlanningError as exc:
+            last = exc
+    ctx.log(f"look at {label}: no planned path ({last}); a guarded joint move")
+    return None
+
+
+@dataclass(frozen=True)
+class HeldReach:
+    """What a carry must keep clear besides the tcp: the held object's sample points
+    (F_b, where it hangs now, at the start of the motion) and its box, which is cut from
+    the occupancy (it is in the hand)."""
+
+    points_m: np.ndarray
+    box: ExclusionBox
+
+
+def held_reach(ctx) -> Optional[HeldReach]:
+    """The held object's reach from its node (which follows the hand), None when the
+    hand is empty or holds a fixture's handle (nothing hangs from the hand then)."""
+    if not ctx.holding or ctx.holding not in ctx.sosg:
+        return None
+    node = ctx.sosg.get(ctx.holding)
+    if node.role is Role.ARTICULATED:
+        return None
+    return HeldReach(box_sample_points(held_pose(ctx), node.kinematic.extents_m),
+                     held_box(ctx))
+
+
+def held_pose(ctx) -> np.ndarray:
+    """(4, 4) F_b pose of the held object now: as it was grasped relative to the tcp,
+    else its node's orientation hanging ``held_hang_m`` under the tcp (as
+    :func:`follow_held` puts it)."""
+    node = ctx.sosg.get(ctx.holding)
+    tcp = ctx.body.state().base_T_tcp
+    if ctx.held_in_tcp is not None and ctx.held_in_tcp[0] == ctx.holding:
+        return tcp @ ctx.held_in_tcp[1]
+    T = node.pose.copy()
+    T[:3, 3] = tcp[:3, 3] - [0.0, 0.0, ctx.held_hang_m - node.kinematic.extents_m[2] / 2]
+    return T
+
+
+def held_box(ctx, margin_m: float = 0.015) -> ExclusionBox:
+    """The held object's box (its node, which follows the hand), cut from the occupancy."""
+    node = ctx.sosg.get(ctx.holding)
+    return ExclusionBox(held_pose(ctx), node.kinematic.extents_m / 2 + margin_m,
+                        drop_points=True, label=node.id)

@@ -34,8 +34,9 @@ from unimanip.perception.rings import POLE_MAX_WIDTH_M, free_spot, pole_part, th
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
 from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, follow_held,
-                                           frames_seeing, in_view, look_down_at,
-                                           planning_failure, trajectory_failure, yaws_by_margin)
+                                           frames_seeing, held_reach, in_view, look_down_at,
+                                           planning_failure, trajectory_failure, transit_views,
+                                           yaws_by_margin)
 from unimanip.tools.operate import straight_trajectory
 
 TRANSIT_Z_M = 0.20
@@ -182,6 +183,7 @@ class MoveTo(Tool):
         hang = goal[2, 3] - (node.position_m[2] - node.kinematic.extents_m[2] / 2)
         ctx.holding = node.id
         ctx.held_hang_m = float(max(hang, 0.0))
+        ctx.held_in_tcp = (node.id, np.linalg.inv(ctx.body.state().base_T_tcp) @ node.pose)
         ctx.sosg.add_edge(ROBOT_ID, Relation.HOLDING, node.id, by=self.name)
         lift = goal.copy()
         lift[2, 3] = TRANSIT_Z_M
@@ -429,7 +431,9 @@ class MoveTo(Tool):
         if args.relation == "in":
             height = float(node.kinematic.extents_m[2])
             floor = top if height < SHALLOW_CONTAINER_M else top - 0.5 * height
-            return [xy], floor
+            # Something already in it (the apple in the bowl the banana goes into): let go
+            # above it, as a person would, not down into it.
+            return [xy], max([floor, *(_top(n) for n in _inside(node, ctx, held))])
         spots = self._spots_near(node, held, ctx, frames)
         return [s + np.asarray(args.offset_m[:2]) for s in spots], 0.0
 
@@ -476,7 +480,7 @@ class MoveTo(Tool):
             # The natural heading first: the other may be the one the wrist reaches
             # without passing a joint limit.
             goals = both_headings(p, natural_yaw(p[:2], along, math.pi))
-        views = frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m))
+        views = transit_views(ctx, p, box_corners(node.position_m, node.kinematic.extents_m), k=3)
         speed = ctx.carry_speed_scale if ctx.holding else ctx.speed_scale
         goal, res = _first_that_plans(ctx, goals, f"above {node.id}", views, (), speed)
         follow_held(ctx, self.name)
@@ -579,6 +583,27 @@ def grasp_part(node: Node) -> Optional[Part]:
                 None)
 
 
+def _top(node: Node) -> float:
+    return float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
+
+
+def _inside(container: Node, ctx: ToolContext, held: Node) -> list[Node]:
+    """The nodes resting in ``container``: centre within its footprint (its yaw-aligned
+    box), bottom below its rim; not the held object."""
+    R = container.pose[:3, :3]
+    half = container.kinematic.extents_m[:2] / 2
+    rim = _top(container)
+    out = []
+    for n in ctx.sosg.nodes():
+        if n.id in (container.id, held.id):
+            continue
+        local = R[:2, :2].T @ (n.position_m[:2] - container.position_m[:2])
+        bottom = float(n.position_m[2] - n.kinematic.extents_m[2] / 2)
+        if np.all(np.abs(local) <= half) and bottom < rim:
+            out.append(n)
+    return out
+
+
 def _lost(ctx: ToolContext) -> None:
     if ctx.holding:
         ctx.sosg.remove_edges(source=ROBOT_ID, relation=Relation.HOLDING)
@@ -616,15 +641,17 @@ def rise(ctx: ToolContext) -> Optional[ToolResult]:
 
 def _first_that_plans(ctx: ToolContext, goals: list[np.ndarray], what: str,
                       views: list[Observation], exclude, speed: float):
-    """Run the motion to the first goal that plans, trying each goal with each view's
+    """Run the motion to the first goal that plans, trying every goal with each view's
     occupancy in turn (best view first: a goal that one frame saw only partly is unknown,
     hence occupied, space there, and free in a frame that saw it whole).
 
     Returns (goal, None) on arrival, (goal, failure) if it failed on the way; raises the
     last PlanningError if nothing plans (nothing has moved then)."""
     last: Optional[PlanningError] = None
-    for goal in goals:
-        for view in (views or [None]):
+    # Views outer: a path through the frame that sees the way best, with any of the
+    # goals, before one through a frame that may have missed what stands in the way.
+    for view in (views or [None]):
+        for goal in goals:
             try:
                 return goal, _move(ctx, goal, what, view, exclude, speed)
             except PlanningError as exc:
@@ -643,7 +670,8 @@ def _move(ctx: ToolContext, goal: np.ndarray, what: str, view: Optional[Observat
         if res is not None:
             return res
     q = ctx.body.state().joint_positions
-    motion = ctx.planner.plan(q, goal, speed, obs=view, exclude=exclude, straight=straight)
+    motion = ctx.planner.plan(q, goal, speed, obs=view, exclude=exclude, straight=straight,
+                              held=held_reach(ctx))
     ctx.motions.append({"what": what, "duration_s": float(motion.trajectory.times_s[-1]),
                         "waypoints": int(len(motion.trajectory.times_s)),
                         "relaxed": int(motion.relaxed_waypoints),

@@ -25,7 +25,8 @@
 # the two bodies and combines rolling as r_a * f_b + r_b * f_a.
 #
 # Fields of an entry: category, colour, rgba, shape (sphere | ellipsoid | elongated |
-# box | plate | bowl | basket), material (a key of `materials`), role (manipulatable |
+# box | plate | bowl | basket), material (a key of `materials`), optional surface
+# (matte | transparent | reflective: how a depth camera sees it; default matte), role (manipulatable |
 # container | both), extents_m, mass_kg, aliases, optional geometry knobs (see
 # unimanip.sim.shapes.ShapeParams), optional grasp_width_m (default: the narrowest
 # horizontal size), optional lateral/rolling/spinning_friction, restitution,

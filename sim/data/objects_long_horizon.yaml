@@ -43,6 +43,7 @@ objects:
     rgba: [0.40, 0.72, 0.97, 1.0]
     shape: elongated
     material: plastic
+    surface: transparent   # clear PET: the depth camera sees the table through it
     role: manipulatable
     extents_m: [0.150, 0.044, 0.044]   # an empty toy water bottle lying down, neck towards -x
     mass_kg: 0.030
@@ -54,6 +55,7 @@ objects:
     rgba: [0.95, 0.80, 0.10, 1.0]
     shape: box
     material: plastic
+    surface: reflective    # a metal-jacketed cell: holes and outliers in depth
     role: manipulatable
     extents_m: [0.050, 0.028, 0.024]   # a chunky block battery lying flat
     mass_kg: 0.045
@@ -155,6 +157,7 @@ objects:
     rgba: [0.55, 0.80, 0.96, 1.0]
     shape: bottle
     material: plastic
+    surface: transparent
     role: manipulatable
     extents_m: [0.048, 0.048, 0.13]    # a straight-sided toy bottle: 42 mm inside, open top
     mass_kg: 0.040

@@ -14,9 +14,13 @@ PERTURBED = SimConfig(wrist_width=320, wrist_height=240, calibration_error_m=0.0
                       friction_spread=0.2)
 
 
-def _episode(scene: str, seed: int, faults: str = ""):
+def _episode(scene: str, seed: int, faults: str = "", variant: str = "V3"):
     return run_agent_episode(load_scene(scene), seed=seed, faults=faults, sim_config=PERTURBED,
-                             record_video=False, use_memory=False)
+                             record_video=False, use_memory=False, variant=variant)
+
+
+def _act_messages(ep) -> list[str]:
+    return [str((e.get("result") or {}).get("message", "")) for e in ep.trace if e["node"] == "act"]
 
 
 def _grasped_ids(ep) -> list[str]:
@@ -56,3 +60,17 @@ def test_a_cabinet_seen_without_its_handle_gets_a_look_at_its_front():
     ep = _episode("lh02_close_drawer", 5)
     assert ep.success and ep.status == "succeeded", (ep.judge, ep.message)
     assert ep.plan[0]["args"].get("grasp") and ep.plan[1]["tool"] == "operate"
+
+
+@pytest.mark.slow
+def test_cfp_carries_around_a_post_that_a_straight_carry_runs_into():
+    # tight_clearance stands a post on the line from the eggplant to the slot box. With
+    # CFP (V2, no recovery) the carry plans around it, the held eggplant included; V1's
+    # unplanned moves run the eggplant and the hand into it.
+    planned = _episode("lh07_insert_eggplant", 0, "tight_clearance", "V2")
+    assert any("xy_m" in f for f in planned.fault_log if f["kind"] == "tight_clearance")
+    assert planned.success, (planned.judge, planned.message)
+    assert not any("post" in m or "timeout" in m for m in _act_messages(planned))
+    straight = _episode("lh07_insert_eggplant", 0, "tight_clearance", "V1")
+    assert not straight.success
+    assert any("post" in m for m in _act_messages(straight)), _act_messages(straight)

@@ -212,3 +212,80 @@ def test_unsupported_depth_pixels_are_dropped():
     bad = unsupported_pixels(d, d > 0, tol_m=0.01)
     assert bad[10, 7] and bad[3, 3]
     assert bad.sum() == 2      # both surfaces, edges included, are kept
+
+
+def test_collision_points_span_the_urdf_collision_shapes():
+    cam = KIN.collision_points("wrist_camera_link")
+    assert len(cam) == 9   # the housing's centre and corners (a 2.5 x 9 x 2.5 cm box)
+    np.testing.assert_allclose(cam.min(axis=0), [-0.0125, -0.045, -0.0125])
+    np.testing.assert_allclose(cam.max(axis=0), [0.0125, 0.045, 0.0125])
+    base = KIN.collision_points("gripper_base")
+    assert np.hypot(base[:, 0], base[:, 1]).max() >= 0.032 - 1e-9   # the flange's rim
+    assert KIN.collision_points("no_such_link").shape == (0, 3)
+
+
+def test_the_final_check_sees_a_post_beside_the_camera_housing(start_q):
+    # A thin post at a corner of the camera housing, 4.7 cm from its origin: the origin
+    # keeps the check clearance, the housing runs into the post.
+    planner = MotionPlanner(KIN)
+    cam_T = KIN.frame_pose(start_q, "wrist_camera_link")
+    corner = cam_T[:3, :3] @ [0.0125, 0.045, 0.0125] + cam_T[:3, 3]
+    post_xy = corner[:2]
+    zs = np.arange(0.0, 0.45, 0.005)
+    pts = np.column_stack([np.full(zs.size, post_xy[0]), np.full(zs.size, post_xy[1]), zs])
+    occ = occupancy_from_points(pts)
+    phi = compute_esdf(occ)
+    origin_clear = esdf_at(phi, occ.grid, cam_T[None, :3, 3])[0]
+    assert origin_clear > planner.config.check_clearance_m
+    traj = time_parameterise(np.vstack([start_q, start_q + 1e-3]), planner._vmax, planner._amax, 0.5)
+    with pytest.raises(PlanningError, match="wrist_camera_link"):
+        planner._check(traj, phi, occ.grid)
+
+
+def _post_map(x=0.35, y=0.0, r=0.02, height=0.23):
+    """A table and a post of radius ``r`` at (x, y), too tall to pass over below the
+    transit ceiling with r_safe, lower than the gripper body at the transit height."""
+    xs, ys = np.meshgrid(np.arange(0.05, 0.65, 0.005), np.arange(-0.45, 0.45, 0.005), indexing="ij")
+    table = np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, -0.005)])
+    a, z = np.meshgrid(np.linspace(0, 2 * math.pi, 24, endpoint=False), np.arange(0, height, 0.005))
+    post = np.column_stack([x + r * np.cos(a.ravel()), y + r * np.sin(a.ravel()), z.ravel()])
+    return occupancy_from_points(np.vstack([table, post]))
+
+
+def _held_clearance_along(motion, held_local, phi, grid):
+    """Least Φ over a held object's points (tcp frame) along the planned waypoints."""
+    from scipy.spatial.transform import Rotation
+
+    worst = math.inf
+    for wp in resample_path(motion.path_m, 0.005):
+        i = np.argmin(np.linalg.norm(motion.waypoints[:, :3] - wp, axis=1))
+        R = Rotation.from_quat(motion.waypoints[i, 3:]).as_matrix()
+        pts = held_local @ R.T + wp
+        worst = min(worst, float(esdf_at(phi, grid, pts, fill_value=math.inf).min()))
+    return worst
+
+
+def test_a_carry_keeps_the_held_object_clear_of_a_post_not_only_the_tcp():
+    from unimanip.motion.held import box_sample_points, carry_phi, headings_between
+
+    occ = _post_map()
+    phi = compute_esdf(occ)
+    planner = MotionPlanner(KIN)
+    start_T = top_down((0.35, 0.16, 0.2), 0.0)
+    goal = top_down((0.35, -0.16, 0.2), 0.0)
+    q0 = KIN.solve_ik_multi(start_T, SPEC.observe_q).q
+    start_T = KIN.fk(q0)
+    # A 14 cm object held across its middle, long axis along the tcp's x, hanging 2 cm.
+    obj_T = start_T.copy()
+    obj_T[:3, 3] -= [0.0, 0.0, 0.02]
+    held_world = box_sample_points(obj_T, (0.14, 0.04, 0.04))
+    held_local = (held_world - start_T[:3, 3]) @ start_T[:3, :3]
+    bare = planner.plan(q0, goal, occ)
+    assert _held_clearance_along(bare, held_local, phi, occ.grid) < 0.01   # its end grazes
+    carried = carry_phi(phi, occ.grid, held_world - start_T[:3, 3],
+                        headings_between(0.0, 0.0), planner.config.r_safe_m,
+                        planner.config.held_clearance_m)
+    around = planner.plan(q0, goal, occ, phi_m=carried)
+    voxel_slack = math.sqrt(3) * 0.01
+    assert _held_clearance_along(around, held_local, phi, occ.grid) >= \
+        planner.config.held_clearance_m - voxel_slack

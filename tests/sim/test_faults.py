@@ -255,3 +255,123 @@ def test_fault_free_episodes_are_deterministic_and_untouched(small_config):
     assert not world.fault_log
     for k in a:
         np.testing.assert_array_equal(a[k], c[k])
+
+
+# -- tight_clearance ---------------------------------------------------------------------
+
+
+def _post_world(small_config, scene="lh07_insert_eggplant", seed=0, faults="tight_clearance"):
+    return SimWorld(named_scenes()[scene], seed=seed, config=_config(small_config, faults))
+
+
+def _footprint_gap(world, instance_id, xy, radius):
+    lo, hi = world.object_aabb(instance_id)
+    return float(np.hypot(*np.maximum(np.maximum(lo[:2] - xy, xy - hi[:2]), 0.0))) - radius
+
+
+def test_tight_clearance_stands_a_fixed_post_between_the_object_and_its_container(small_config):
+    import pybullet as p
+
+    with _post_world(small_config) as world:
+        (entry,) = world.fault_log
+        f = FAULT_DEFAULTS["tight_clearance"]
+        assert entry["kind"] == "tight_clearance" and entry["between"] == ["eggplant", "slot_box"]
+        post = world.faults.post_id
+        pos, _ = p.getBasePositionAndOrientation(post, physicsClientId=world.client)
+        xy = np.asarray(pos[:2])
+        np.testing.assert_allclose(xy, entry["xy_m"], atol=1e-4)
+        assert pos[2] == pytest.approx(f["height_m"] / 2)
+        lo, hi = p.getAABB(post, physicsClientId=world.client)
+        assert hi[2] == pytest.approx(f["height_m"], abs=0.01)
+        assert p.getDynamicsInfo(post, -1, physicsClientId=world.client)[0] == 0.0  # fixed
+        # On (or beside) the straight line, between the two, clear of every footprint.
+        a, b = (world.object_pose(i)[:2, 3] for i in ("eggplant", "slot_box"))
+        along = float(np.dot(xy - a, b - a) / np.dot(b - a, b - a))
+        assert f["min_fraction"] - 0.3 <= along <= f["max_fraction"] + 0.3
+        assert entry["fraction"] == pytest.approx(along, abs=1e-3)
+        d, e = b - a, xy - a
+        off = abs(float(d[0] * e[1] - d[1] * e[0])) / float(np.linalg.norm(d))
+        assert off <= f["max_offset_m"] + 1e-6
+        for i in world.objects:
+            need = f["task_gap_m"] if i in entry["between"] else f["min_gap_m"]
+            assert _footprint_gap(world, i, xy, f["radius_m"]) >= need - 1e-9
+        assert world.body_name(post) == "post"
+        # It is in plain view: the wrist camera above it sees its top at its height.
+        from unimanip.motion.kinematics import RobotKinematics
+        from unimanip.motion.views import look_at, project
+
+        body = SimEmbodiment(world)
+        top = np.array([xy[0], xy[1], f["height_m"]])
+        view = look_at(RobotKinematics(world.spec), top * [1, 1, 0], world.arm_q(),
+                       height_m=0.46, tilt_rad=0.0, yaw_rad=0.0)
+        assert body.follow_joint_trajectory(smoothstep_move(
+            world.arm_q(), view.q, body.spec.velocity_limits)).reached
+        obs = body.observe()
+        u, v = np.rint(project(obs.base_T_camera, obs.intrinsics.K, top)).astype(int)
+        seen_z = obs.base_T_camera[2, 3] - obs.depth[v, u]  # looking straight down
+        assert seen_z == pytest.approx(f["height_m"], abs=0.01)
+
+
+def test_tight_clearance_is_seeded_and_leaves_other_draws_alone(small_config):
+    with _post_world(small_config, seed=3) as a, _post_world(small_config, seed=3) as b:
+        assert a.fault_log == b.fault_log
+        for k in a.objects:
+            np.testing.assert_array_equal(a.object_pose(k), b.object_pose(k))
+    with _post_world(small_config, seed=3, faults="") as clean, \
+            _post_world(small_config, seed=3) as posted:
+        for k in clean.objects:  # the layout is the fault-free one; the post comes on top
+            np.testing.assert_allclose(clean.object_pose(k), posted.object_pose(k), atol=1e-9)
+
+
+def test_tight_clearance_skips_a_task_that_carries_nothing(small_config):
+    with _post_world(small_config, scene="lh01_open_drawer") as world:
+        (entry,) = world.fault_log
+        assert "carries nothing" in entry["skipped"] and world.faults.post_id is None
+
+
+def test_tight_clearance_skips_when_no_spot_keeps_the_gap(small_config):
+    with _post_world(small_config, faults="tight_clearance:min_gap_m=0.5:task_gap_m=0.5") as world:
+        (entry,) = world.fault_log
+        assert "no spot" in entry["skipped"] and world.faults.post_id is None
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("tight_clearance:min_fraction=0.9:max_fraction=0.5", "min_fraction <= max_fraction"),
+    ("tight_clearance:height_m=0", "must be > 0"),
+])
+def test_bad_tight_clearance_parameters_say_why(text, needle):
+    with pytest.raises(ConfigError) as err:
+        parse_faults(text)
+    assert needle in str(err.value)
+
+
+def _frame_after_first_close(small_config, faults):
+    world = SimWorld(named_scenes()["lh04_sort_trash"], seed=0, config=_config(small_config, faults))
+    body = SimEmbodiment(world)
+    _to_observe_pose(body)
+    body.set_gripper(body.spec.gripper_max_width_m * 0.9)   # opens the burst window
+    return world, body.observe(), body.last_segmentation
+
+
+def test_depth_noise_burst_sees_through_clear_plastic_and_loses_metal(small_config):
+    quiet = "depth_noise_burst:start_within=1:frames=1:sigma_m=0:hole_fraction=0:streaks=0"
+    clean_world, clean, seg = _frame_after_first_close(small_config, "")
+    burst_world, burst, seg_b = _frame_after_first_close(small_config, quiet)
+    with clean_world, burst_world:
+        np.testing.assert_array_equal(seg, seg_b)
+        entry = next(e for e in burst_world.fault_log if e["kind"] == "depth_noise_burst")
+        assert entry["transparent"] == ["plastic_bottle"]
+        assert sorted(entry["reflective"]) == ["battery_1", "battery_2"]
+        bottle = seg == burst_world.objects["plastic_bottle"].body_id
+        batteries = np.isin(seg, [burst_world.objects[b].body_id for b in ("battery_1", "battery_2")])
+        assert bottle.sum() > 50 and batteries.sum() > 30
+        valid = (clean.depth > 0) & (burst.depth > 0)
+        # The clear bottle reads the table behind it: about its height (4.4 cm) deeper.
+        deeper = np.median((burst.depth - clean.depth)[bottle & valid])
+        assert 0.025 < deeper < 0.06
+        # The batteries lose about half their pixels.
+        lost = float((burst.depth[batteries] == 0).mean())
+        assert 0.35 < lost < 0.65
+        # Everything matte reads as it did (up to the camera's own noise).
+        rest = ~bottle & ~batteries & valid
+        assert np.median(np.abs(burst.depth - clean.depth)[rest]) < 0.003
