@@ -421,11 +421,10 @@ class MotionPlanner:
             prev = r.q
         return results
 
-    def _check(self, traj: JointTrajectory, phi: np.ndarray, grid: VoxelGrid,
-               observed: Optional[np.ndarray] = None) -> float:
-        """Smallest Φ over tcp/gripper/camera along the trajectory; raises if below the
-        limit, or if a point of their collision shapes is in a voxel ``observed``
-        occupied (default: any occupied voxel, Φ = 0)."""
+    def _robot_points(self, traj: JointTrajectory):
+        """The checked robot points along ``traj`` at joint-space steps of at most
+        ``check_step_rad``: (points (N, 3) F_b, frame-origin mask (N,), frame index of
+        each point (N,), the frame names, samples)."""
         q = traj.positions
         samples = [q[:1]]
         for a, b in zip(q[:-1], q[1:]):
@@ -441,13 +440,20 @@ class MotionPlanner:
             for f, offsets in zip(frames, local):
                 T = self.kin.frame_pose(qi, f)
                 pts.append(offsets @ T[:3, :3].T + T[:3, 3])
-        flat = np.vstack(pts)
+        is_origin = np.concatenate([[True], *[[True] + [False] * (len(o) - 1) for o in local[1:]]])
+        return (np.vstack(pts), np.tile(is_origin, len(qs)), np.tile(owner, len(qs)), frames,
+                len(qs))
+
+    def _check(self, traj: JointTrajectory, phi: np.ndarray, grid: VoxelGrid,
+               observed: Optional[np.ndarray] = None) -> float:
+        """Smallest Φ over tcp/gripper/camera along the trajectory; raises if below the
+        limit, or if a point of their collision shapes is in a voxel ``observed``
+        occupied (default: any occupied voxel, Φ = 0)."""
+        flat, origin, owner, frames, n = self._robot_points(traj)
         # Frame origins keep check_clearance_m (Φ interpolated); the points of their
         # collision shapes must only stay out of what was *seen* occupied: a housing
         # corner near the table at a grasp is next to the conservative unknown space
         # by design (the tcp's own clearance covers that).
-        is_origin = np.concatenate([[True], *[[True] + [False] * (len(o) - 1) for o in local[1:]]])
-        origin = np.tile(is_origin, len(qs))
         need = np.where(origin, self.config.check_clearance_m, HOUSING_CLEARANCE_M)
         inside = grid.contains(flat)
         vals = np.full(len(flat), np.inf)
@@ -455,20 +461,36 @@ class MotionPlanner:
             vals[inside & origin] = esdf_at(phi, grid, flat[inside & origin], method="trilinear")
         shape = inside & ~origin
         if shape.any():
-            idx = grid.index_of(flat[shape])
-            hit = (observed if observed is not None else np.asarray(phi) <= 0)[
-                idx[:, 0], idx[:, 1], idx[:, 2]]
-            vals[shape] = np.where(hit, 0.0, np.inf)
+            vals[shape] = np.where(_in_voxels(observed if observed is not None
+                                              else np.asarray(phi) <= 0, grid, flat[shape]),
+                                   0.0, np.inf)
         worst = int(np.argmin(vals - need))
         min_clear = float(vals[worst])
         if min_clear < need[worst]:
-            frame = frames[int(owner[worst % len(owner)])]
             raise TrajectoryCheckError(
-                f"the planned trajectory brings the {frame} within {min_clear:.3f} m of an "
-                f"occupied voxel at {np.round(flat[worst], 3).tolist()} m (sample "
-                f"{worst // len(owner)} of {len(qs)}; limit {need[worst]} m); "
-                "it was not executed. Exclude what the gripper is meant to touch, or raise r_safe")
+                f"the planned trajectory brings the {frames[int(owner[worst])]} within "
+                f"{min_clear:.3f} m of an occupied voxel at {np.round(flat[worst], 3).tolist()} m "
+                f"(sample {int(np.cumsum(origin)[worst] - 1) // len(frames)} of {n}; limit "
+                f"{need[worst]} m); it was not executed. Exclude what the gripper is meant to "
+                "touch, or raise r_safe")
         return min_clear
+
+    def check_seen(self, traj: JointTrajectory, occupancy: OccupancyMap) -> None:
+        """Raise TrajectoryCheckError if any checked robot point (tcp, gripper and camera,
+        origins and collision shapes) along ``traj`` enters a voxel ``occupancy`` *saw*
+        occupied (its unknown space does not count): the check for a straight move whose
+        way is not planned, e.g. a hand coming down leaning beside a post."""
+        flat, _, owner, frames, _ = self._robot_points(traj)
+        grid = occupancy.grid
+        inside = grid.contains(flat)
+        hit = np.zeros(len(flat), dtype=bool)
+        if inside.any():
+            hit[inside] = _in_voxels(occupancy.occupied & ~occupancy.unknown, grid, flat[inside])
+        if hit.any():
+            i = int(np.argmax(hit))
+            raise TrajectoryCheckError(
+                f"the straight move brings the {frames[int(owner[i])]} into an occupied voxel "
+                f"at {np.round(flat[i], 3).tolist()} m; it was not executed")
 
     # --- input checks ------------------------------------------------------------------
 
@@ -494,6 +516,12 @@ class MotionPlanner:
             raise PlanningError("the goal's rotation is not a rotation matrix (non-unit or "
                                 "reflected axes); normalise its quaternion before planning")
         return T
+
+
+def _in_voxels(mask: np.ndarray, grid: VoxelGrid, points_m: np.ndarray) -> np.ndarray:
+    """(N,) bool: whether each point (inside the grid) falls in a True voxel of ``mask``."""
+    idx = grid.index_of(points_m)
+    return np.asarray(mask)[idx[:, 0], idx[:, 1], idx[:, 2]]
 
 
 def _dedup(points: np.ndarray) -> np.ndarray:

@@ -32,7 +32,8 @@ fixture (a cabinet, a button): the world logs them as skipped.
     = 1), a *reflective* one (a metal-jacketed battery) loses ``reflective_hole_fraction``
     of its pixels and the rest scatter by ``reflective_sigma_m``. Colour is unchanged.
 ``tight_clearance``
-    A tall, fixed post (``height_m``, radius ``radius_m``, dark grey) stands on the
+    A tall, fixed, thin square post (``height_m``, ``width_m`` a side, dark grey: a lamp
+    rod; thinner than any bottle, so perception names it nothing) stands on the
     table on the straight line from the first carried object to its container, a
     seeded ``min_fraction .. max_fraction`` of the way, at least ``task_gap_m`` from
     those two objects' footprints and ``min_gap_m`` from the others' (moved sideways up to ``max_offset_m`` if the line has no
@@ -114,7 +115,7 @@ FAULT_DEFAULTS: dict[str, dict[str, float | int]] = {
         # object below the fingers), lower than the fingertips of a look from 0.40 m
         # (about 0.28 m) and than the 0.30 m ceiling a planned path may climb to.
         "height_m": 0.24,
-        "radius_m": 0.02,
+        "width_m": 0.015,
         "min_gap_m": 0.03,      # from every other object's footprint (room for open fingers)
         "task_gap_m": 0.035,    # from the carried object's and its container's footprints
         "min_fraction": 0.2,    # of the way from the object to its container
@@ -173,8 +174,8 @@ class FaultSpec(BaseModel):
         if self.kind == "tight_clearance":
             if not 0 <= filled["min_fraction"] <= filled["max_fraction"] <= 1:
                 raise ValueError("fault tight_clearance: need 0 <= min_fraction <= max_fraction <= 1")
-            if filled["height_m"] <= 0 or filled["radius_m"] <= 0:
-                raise ValueError("fault tight_clearance: height_m and radius_m must be > 0")
+            if filled["height_m"] <= 0 or filled["width_m"] <= 0:
+                raise ValueError("fault tight_clearance: height_m and width_m must be > 0")
         if self.kind == "depth_noise_burst":
             for name in ("hole_fraction", "reflective_hole_fraction", "see_through"):
                 if filled[name] > 1:
@@ -565,7 +566,7 @@ class FaultInjector:
         boxes = [(w.object_aabb(i), f["task_gap_m"] if i in pair else f["min_gap_m"])
                  for i in w.objects]
         t = w.scene.table
-        r = f["radius_m"]
+        r = f["width_m"] / 2 * math.sqrt(2)   # the square's circumscribed circle
         for off in offsets:
             for frac in fractions:
                 xy = start + frac * line + off * normal
@@ -595,9 +596,9 @@ class FaultInjector:
             self._log("tight_clearance", between=list(pair),
                       skipped=f"no spot {f['min_gap_m']} m clear of every object near the line")
             return
-        c, h, r = w.client, f["height_m"], f["radius_m"]
-        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=r, height=h, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=h,
+        c, h, half = w.client, f["height_m"], f["width_m"] / 2
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[half, half, h / 2], physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[half, half, h / 2],
                                   rgbaColor=[0.22, 0.22, 0.24, 1.0], physicsClientId=c)
         # Mass 0: fixed to the table, like a lamp stand or a shelf upright.
         self.post_id = p.createMultiBody(0, col, vis, [float(xy[0]), float(xy[1]), h / 2],
@@ -605,7 +606,7 @@ class FaultInjector:
         p.changeDynamics(self.post_id, -1, lateralFriction=0.8, physicsClientId=c)
         along = float(np.dot(xy - start, end - start) / max(float(np.dot(end - start, end - start)), 1e-12))
         self._log("tight_clearance", between=list(pair),
-                  xy_m=[round(float(v), 4) for v in xy], height_m=h, radius_m=r,
+                  xy_m=[round(float(v), 4) for v in xy], height_m=h, width_m=2 * half,
                   fraction=round(along, 3))
 
     # -- observation faults -------------------------------------------------------------

@@ -97,6 +97,17 @@ class MotionService:
         return planner.plan(q_start, goal_T, occ, phi_m=phi)
 
 
+    def check_seen(self, trajectory, obs: Optional[Observation],
+                   exclude: Sequence[ExclusionBox] = ()) -> None:
+        """With CFP on and a frame, raise TrajectoryCheckError if ``trajectory`` (a
+        straight move, not planned through the occupancy) takes the hand into something
+        ``obs`` saw; nothing otherwise (V1 moves unchecked)."""
+        if not self.config.collision_free or obs is None:
+            return
+        self.planner(True, self.config.speed_scale).check_seen(trajectory,
+                                                               self.occupancy(obs, exclude))
+
+
 def yaw_of_T(T: np.ndarray) -> float:
     """Heading of a pose's x axis about F_b's z, radians."""
     return math.atan2(T[1, 0], T[0, 0])

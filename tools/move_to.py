@@ -240,6 +240,13 @@ class MoveTo(Tool):
             try:
                 trajectory = straight_trajectory(ctx, state.joint_positions, state.base_T_tcp,
                                                  turned, ctx.speed_scale)
+                # The turn and the way down are straight moves: with CFP they must at
+                # least stay out of what the views saw (a post beside the object; the
+                # other heading swings the camera to the other side).
+                down = ctx.planner.plan(trajectory.positions[-1], goal, ctx.speed_scale * 0.5,
+                                        straight=True).trajectory
+                for t in (trajectory, down):
+                    ctx.planner.check_seen(t, views[0] if views else None, exclude)
             except PlanningError as exc:
                 last = exc
                 continue

@@ -294,7 +294,7 @@ def test_tight_clearance_stands_a_fixed_post_between_the_object_and_its_containe
         assert off <= f["max_offset_m"] + 1e-6
         for i in world.objects:
             need = f["task_gap_m"] if i in entry["between"] else f["min_gap_m"]
-            assert _footprint_gap(world, i, xy, f["radius_m"]) >= need - 1e-9
+            assert _footprint_gap(world, i, xy, f["width_m"] / 2 * np.sqrt(2)) >= need - 1e-9
         assert world.body_name(post) == "post"
         # It is in plain view: the wrist camera above it sees its top at its height.
         from unimanip.motion.kinematics import RobotKinematics
@@ -337,7 +337,7 @@ def test_tight_clearance_skips_when_no_spot_keeps_the_gap(small_config):
 
 @pytest.mark.parametrize("text, needle", [
     ("tight_clearance:min_fraction=0.9:max_fraction=0.5", "min_fraction <= max_fraction"),
-    ("tight_clearance:height_m=0", "must be > 0"),
+    ("tight_clearance:width_m=0", "must be > 0"),
 ])
 def test_bad_tight_clearance_parameters_say_why(text, needle):
     with pytest.raises(ConfigError) as err:
