@@ -519,14 +519,17 @@ class Agent:
             # Only free objects vanish from where they were; a container or support that
             # was not re-detected (a fruit now lies in it) is still there. The subject
             # counts even if a tool already marked it gone (it fell from the fingers).
-            if (node.last_seen_s >= stamp or node.id == self.ctx.holding
-                    or not (node.present or node.id == subject)):
-                continue
+            if (node.id not in self.sosg or node.last_seen_s >= stamp
+                    or node.id == self.ctx.holding or not (node.present or node.id == subject)):
+                continue   # (not in it any more: a newcomer an earlier node took over)
             # An object of its colour and category that this rescan (or the failed op's
             # own looks) found new is where it went: its old place may lie where no frame
             # saw it whole. The op's own object may also come back under another label
             # (a fallen bread seen from the side as a bread roll): then any of its colour.
-            looks = [n for n in newcomers if _same_colour(n, node)]
+            # Only a node the plan knew takes over: a newcomer of the op's own looks that
+            # the rescan did not see again is not where another newcomer went.
+            looks = [n for n in newcomers if _same_colour(n, node) and n.id != node.id] \
+                if node.id in known else []
             same = [n for n in looks if n.category == node.category]
             found = same or (looks if node.id == subject else [])
             if found:

@@ -74,3 +74,12 @@ def test_cfp_carries_around_a_post_that_a_straight_carry_runs_into():
     straight = _episode("lh07_insert_eggplant", 0, "tight_clearance", "V1")
     assert not straight.success
     assert any("post" in m for m in _act_messages(straight)), _act_messages(straight)
+
+
+@pytest.mark.slow
+def test_a_newcomer_of_the_failed_ops_own_looks_does_not_take_itself_over():
+    # A depth-noise burst during the op's looks creates a node the rescan does not see
+    # again; the re-identification once took it for its own newcomer, removed it and then
+    # updated it (SOSGError, the episode crashed). Now it is left for the gone check.
+    ep = _episode("vla02_put_blue_cube_on_green_cube", 4, "depth_noise_burst")
+    assert ep.success, (ep.judge, ep.message)
