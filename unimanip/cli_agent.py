@@ -101,7 +101,8 @@ def run(command: str = typer.Argument(..., help="What to do, e.g. 'put the orang
         variant: str = typer.Option("V3", help="V1 (RIK), V2 (RIK+CFP), V3 (RIK+CFP+FDR)."),
         fault: Optional[str] = typer.Option(None, help="Inject faults: grasp_slip, "
                                             "target_displaced, depth_noise_burst, "
-                                            "perception_miss (comma-separated)."),
+                                            "perception_miss, tight_clearance "
+                                            "(comma-separated)."),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
         out_dir: Optional[Path] = typer.Option(None, "--out", help="Episode folder (default "
                                                "out/run)."),
