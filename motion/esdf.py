@@ -185,4 +185,3 @@ def free_space(phi: np.ndarray, r_safe_m: float = 0.05) -> np.ndarray:
     if not (np.isfinite(r_safe_m) and r_safe_m >= 0):
         raise PlanningError(f"r_safe_m must be a clearance >= 0 in metres; got {r_safe_m}")
     return np.asarray(phi) >= np.float32(r_safe_m)
-

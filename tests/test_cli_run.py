@@ -102,8 +102,10 @@ def test_ctrl_c_stops_cleanly_and_keeps_the_trace(tmp_path):
                                  "PATH": str(EXE.parent), "HOME": str(tmp_path),
                                  "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"})
     deadline = time.time() + 240
+    # Right after the scan: the episode takes only seconds more, and a slow reader of
+    # the pipe must not see the plan line after the run has already finished.
     for line in proc.stdout:
-        if " plan " in line or time.time() > deadline:
+        if " perceive " in line or time.time() > deadline:
             break
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=120)

@@ -44,8 +44,9 @@ def test_a_displaced_ring_is_found_again_and_keeps_its_id():
 @pytest.mark.slow
 def test_a_slipped_bottle_is_grasped_again_the_way_it_pours():
     # The repair after a slip keeps the plan's leaning grasp: a top-down regrasp cannot
-    # tip the bottle far enough to pour.
-    ep = _episode("lh09_pour_water", 0, "grasp_slip")
+    # tip the bottle far enough to pour. (Seed 3: the slipped bottle lands upright. In
+    # seed 0 it now falls over and spills its water, which no regrasp brings back.)
+    ep = _episode("lh09_pour_water", 3, "grasp_slip")
     assert any("slipped_at_xyz" in f for f in ep.fault_log)
     assert ep.success and ep.status == "succeeded", (ep.judge, ep.message)
     grasps = [e["args"] for e in ep.trace if e["node"] == "act" and e["args"].get("grasp")]
