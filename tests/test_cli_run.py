@@ -95,17 +95,18 @@ def test_ctrl_c_stops_cleanly_and_keeps_the_trace(tmp_path):
     import time
 
     out = tmp_path / "ep"
-    proc = subprocess.Popen([str(EXE), "run", "put the orange in the yellow plate", "--size",
-                             "320x240", "--no-video", "--out", str(out)],
+    # A three-object task: after its plan it runs for many seconds more, so the signal
+    # reaches it mid-run even when the pipe is read late.
+    proc = subprocess.Popen([str(EXE), "run", "put the plastic bottle in the blue bin and the "
+                             "batteries in the red bin", "--size", "320x240", "--no-video",
+                             "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env={"UNIMANIP_MEMORY_DIR": str(tmp_path / "memory"),
                                  "PATH": str(EXE.parent), "HOME": str(tmp_path),
                                  "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"})
     deadline = time.time() + 240
-    # Right after the scan: the episode takes only seconds more, and a slow reader of
-    # the pipe must not see the plan line after the run has already finished.
     for line in proc.stdout:
-        if " perceive " in line or time.time() > deadline:
+        if " plan " in line or time.time() > deadline:
             break
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=120)
