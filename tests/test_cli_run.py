@@ -101,6 +101,9 @@ def test_ctrl_c_stops_cleanly_and_keeps_the_trace(tmp_path):
                              "batteries in the red bin", "--size", "320x240", "--no-video",
                              "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # As from a terminal: a suite started in the background (nohup,
+                            # `&`) ignores SIGINT, and the child would inherit that.
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
                             env={"UNIMANIP_MEMORY_DIR": str(tmp_path / "memory"),
                                  "PATH": str(EXE.parent), "HOME": str(tmp_path),
                                  "MPLBACKEND": "Agg", "PYTHONUNBUFFERED": "1"})
