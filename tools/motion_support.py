@@ -349,8 +349,13 @@ def held_pose(ctx) -> np.ndarray:
     return T
 
 
+def node_box(node, margin_m: float, pose: Optional[np.ndarray] = None) -> ExclusionBox:
+    """A node's box grown by ``margin_m``, at its pose (or ``pose``), to cut from the
+    occupancy (its points dropped too)."""
+    return ExclusionBox(node.pose if pose is None else pose,
+                        node.kinematic.extents_m / 2 + margin_m, drop_points=True, label=node.id)
+
+
 def held_box(ctx, margin_m: float = 0.015) -> ExclusionBox:
-    """The held object's box (its node, which follows the hand), cut from the occupancy."""
-    node = ctx.sosg.get(ctx.holding)
-    return ExclusionBox(held_pose(ctx), node.kinematic.extents_m / 2 + margin_m,
-                        drop_points=True, label=node.id)
+    """The held object's box where it hangs now, cut from the occupancy."""
+    return node_box(ctx.sosg.get(ctx.holding), margin_m, held_pose(ctx))

@@ -34,7 +34,7 @@ from unimanip.perception.rings import POLE_MAX_WIDTH_M, free_spot, pole_part, th
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
 from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, follow_held,
-                                           frames_seeing, held_reach, in_view, look_down_at,
+                                           frames_seeing, held_reach, in_view, look_down_at, node_box,
                                            planning_failure, trajectory_failure, transit_views,
                                            yaws_by_margin)
 from unimanip.tools.operate import straight_trajectory
@@ -564,8 +564,7 @@ def _radius(node: Node) -> float:
 
 
 def _node_box(node: Node, margin_m: float) -> ExclusionBox:
-    return ExclusionBox(node.pose, node.kinematic.extents_m / 2 + margin_m, drop_points=True,
-                        label=node.id)
+    return node_box(node, margin_m)
 
 
 def _look_again(ctx: ToolContext, node: Node, point_m, what: str):
