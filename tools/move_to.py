@@ -34,9 +34,9 @@ from unimanip.perception.rings import POLE_MAX_WIDTH_M, free_spot, pole_part, th
 from unimanip.motion.trajectory import smoothstep_move
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult, node_or_error
 from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, follow_held,
-                                           frames_seeing, held_reach, in_view, look_down_at, node_box,
-                                           planning_failure, trajectory_failure, transit_views,
-                                           yaws_by_margin)
+                                           frames_seeing, held_reach, in_view, look_down_at,
+                                           node_box, planning_failure, trajectory_failure,
+                                           transit_views, yaws_by_margin)
 from unimanip.tools.operate import straight_trajectory
 
 TRANSIT_Z_M = 0.20
