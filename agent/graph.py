@@ -8,9 +8,11 @@
 
 - **perceive** scans the table (:func:`unimanip.perception.scan.scan`) into the SOSG and
   keeps the frames the occupancy is built from.
-- **plan** asks the brain for operations; every op is validated against the tools'
-  schemas and the SOSG before anything moves, a brain's invalid answer is re-asked with
-  the validation error (bounded), a refusal naming an unseen object gets one more look.
+- **plan** asks the brain for operations; skill calls (pour, insert, open, ...) are
+  expanded into tool ops with this robot's limits, every op is validated against the
+  tools' schemas and the SOSG before anything moves, a brain's invalid answer is
+  re-asked with the validation error (bounded), a refusal naming an unseen object gets
+  one more look.
 - **act** runs the current op through its tool (move_to, operate, a plugin).
 - **verify** builds the evidence (:class:`~unimanip.agent.verify.Verifier`) and lets the
   brain judge it: E_t. Without FDR (variants V1, V2) it is open loop: nothing is checked.
@@ -59,6 +61,8 @@ from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
 from unimanip.tools.motion_support import MotionService, box_corners, in_view, look_down_at
 from unimanip.tools.move_to import rise
 from unimanip.tools.registry import toolset
+from unimanip.tools.skills import RobotLimits, Skill, SkillContext, SkillError, expand_indexed
+from unimanip.tools.skills import skills as skill_library
 
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.errors import UniManipError
@@ -91,6 +95,11 @@ class Agent:
         if not self.tools:
             raise AgentError(f"no tool is available for {body.spec.title}; check the "
                              "unimanip.tools entry points (`unimanip tools list`)")
+        # A tool of the same name wins over a skill: the robot's own primitive is meant.
+        self.skills: dict[str, Skill] = {n: s for n, s in skill_library().items()
+                                         if n not in self.tools}
+        self.limits = RobotLimits.from_spec(body.spec)
+        """What the skills compile with: this robot's gripper and wrist, not the A1's."""
         self.memory = memory
         self.on_event = on_event
         self.kin = RobotKinematics(body.spec)
@@ -372,14 +381,16 @@ class Agent:
     # -- brains, validated ---------------------------------------------------------------------
 
     def _specs(self) -> list[ToolSpec]:
-        return [t.spec() for t in self.tools.values()]
+        """What a brain is told it may call: the tools, then the skills."""
+        return [t.spec() for t in self.tools.values()] + [s.spec() for s in self.skills.values()]
 
     def _ask_plan(self, command: str, feedback: str) -> tuple[Optional[Plan], str]:
         t = time.perf_counter()
         req = PlanRequest(command=command, sosg=self.sosg, tools=self._specs(),
                           experience=self._recall_task(command), image=self._image(),
                           feedback=feedback,
-                          gripper_max_width_m=self.body.spec.gripper_max_width_m)
+                          gripper_max_width_m=self.body.spec.gripper_max_width_m,
+                          robot_limits=self.limits)
         error = ""
         try:
             for _ in range(self.config.max_brain_retries + 1):
@@ -390,7 +401,7 @@ class Agent:
                 else:
                     problems = self.validate_plan(plan)
                     if not problems:
-                        return plan, ""
+                        return self.expand_skills(plan), ""
                     error = "; ".join(problems)
                 log.info("brain %s gave an invalid plan: %s", self.brain.name, error)
                 req.feedback = (f"{feedback}\n" if feedback else "") + \
@@ -403,25 +414,52 @@ class Agent:
             self._add("brain", t)
 
     def validate_plan(self, plan: Plan) -> list[str]:
-        """Every op names a tool of this robot, its arguments fit the schema and name
-        nodes that exist, and its post-conditions name nodes that exist."""
+        """Every skill call compiles for this robot; every op (skill calls as the ops they
+        expand to) names a tool of this robot, its arguments fit the schema and name
+        nodes that exist, and its post-conditions name nodes that exist. Problems name
+        the brain's op index (and the step of a skill call)."""
         if plan.refusal:
             return []
+        try:
+            ops = self._expand(plan.ops)
+        except SkillError as exc:
+            return [str(exc)]
+        if not ops:
+            return ["the plan does nothing once its skill calls are expanded (picking up "
+                    f"what the hand already holds: {self.ctx.holding})"]
         problems = []
-        for i, op in enumerate(plan.ops):
+        step: dict[int, int] = {}
+        for i, op in ops:
+            label = f"op {i}"
+            if plan.ops[i].tool in self.skills:
+                step[i] = step.get(i, 0) + 1
+                label = f"op {i} ({plan.ops[i].tool} step {step[i]}: {op.tool})"
             tool = self.tools.get(op.tool)
             if tool is None:
-                problems.append(f"op {i}: unknown tool {op.tool!r} (tools: {', '.join(self.tools)})")
+                problems.append(f"{label}: unknown tool {op.tool!r} (tools: "
+                                f"{', '.join(self.tools)}; skills: {', '.join(self.skills)})")
                 continue
             try:
                 tool.prepare(op.args, self.ctx)
             except ToolArgumentError as exc:
-                problems.append(f"op {i}: {exc}")
+                problems.append(f"{label}: {exc}")
             for e in op.expect:
                 for nid in (e.subject, e.reference):
                     if nid and nid != ROBOT_ID and nid not in self.sosg:
-                        problems.append(f"op {i}: post-condition names unknown node {nid!r}")
+                        problems.append(f"{label}: post-condition names unknown node {nid!r}")
         return problems
+
+    def _expand(self, ops: list[Op]) -> list[tuple[int, Op]]:
+        """``ops`` with skill calls compiled for this robot, each with its plan index."""
+        ctx = SkillContext(sosg=self.sosg, limits=self.limits, holding=self.ctx.holding)
+        return expand_indexed(ops, ctx, self.skills)
+
+    def expand_skills(self, plan: Plan) -> Plan:
+        """``plan`` with its skill calls replaced by the tool ops they compile to (the
+        plan itself when it calls none). Raises SkillError; validate first."""
+        if plan.refusal or not any(op.tool in self.skills for op in plan.ops):
+            return plan
+        return plan.model_copy(update={"ops": [op for _, op in self._expand(plan.ops)]})
 
     def _ask_verdict(self, command: str, op: Op, evidence: Verdict) -> Verdict:
         t = time.perf_counter()
@@ -451,7 +489,8 @@ class Agent:
                 else:
                     problems = self.validate_plan(Plan(ops=refl.repair)) if refl.repair else []
                     if not problems:
-                        return refl
+                        return refl.model_copy(update={"repair": self.expand_skills(
+                            Plan(ops=refl.repair)).ops}) if refl.repair else refl
                     error = "; ".join(problems)
                 req.feedback = f"Your previous answer was refused: {error}"
         except BrainError as exc:

@@ -35,6 +35,7 @@ from typing import Literal, Optional, Sequence, Union
 import numpy as np
 
 from unimanip.errors import UniManipError
+from unimanip.perception.hierarchy import category_group
 from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
 
 Relation = Literal[
@@ -235,7 +236,7 @@ _PRE_SPATIAL = {
 }
 _ROBOT_WORDS = {"robot", "you", "me", "us", "camera", "arm", "gripper", "base", "yourself"}
 _FILLERS = re.compile(
-    r"\b(?:that|which|who)\s+(?:is|are|sits|lies|stands)\b|\b(?:that|which)'s\b"
+    r"\b(?:that|which|who)\s+(?:is|are|was|were|sits|lies|stands)\b|\b(?:that|which)'s\b"
     r"|\b(?:sitting|lying|located|placed|standing|resting|kept|lies|sits)\b"
 )
 
@@ -245,7 +246,15 @@ _L_R = r"(?P<d>left|right)"
 _PATTERNS: list[tuple[re.Pattern, str]] = [(re.compile(p), rel) for p, rel in [
     (rf"\b(?:on|to|at)\s+(?:the\s+)?{_L_R}(?:\s+hand)?(?:\s+side)?\s+of\b", "dir_of"),
     (rf"\b{_L_R}\s+of\b", "dir_of"),
-    (r"\bin\s+front\s+of\b", "in_front_of"),
+    (r"\bin\s+front\s+of\b|\b(?:to|on|at)\s+the\s+bottom\s+(?:side\s+)?of\b",
+     "in_front_of"),
+    (r"\b(?:to|on|at)\s+the\s+top\s+(?:side\s+)?of\b", "behind"),
+    # Compass words read on a top-down view with the robot at the top (VIMA's
+    # convention): north = towards the robot, east = the robot's left.
+    (r"\b(?:to\s+the\s+)?north\s+of\b", "in_front_of"),
+    (r"\b(?:to\s+the\s+)?south\s+of\b", "behind"),
+    (r"\b(?:to\s+the\s+)?east\s+of\b", "east"),
+    (r"\b(?:to\s+the\s+)?west\s+of\b", "west"),
     (r"\b(?:behind|in\s+back\s+of|at\s+the\s+back\s+of|beyond)\b", "behind"),
     (r"\b(?:closest|nearest)\s+(?:to|from)\b", "nearest"),
     (r"\b(?:farthest|furthest)\s+(?:from|to)\b|\b(?:far\s+away|far|away)\s+from\b", "farthest"),
@@ -298,14 +307,17 @@ def _parse(t: str, lex: Lexicon, original: str) -> Query:
                 found = (m, rel)
             break
     head_text, rest = (t, "") if found is None else (t[:found[0].start()], t[found[0].end():])
-    head = _parse_head(head_text.split(), lex, original)
+    head = _parse_head(head_text.split(), lex, original, qualified=found is not None)
     spatial_pre, rank = head.pop("spatial"), head.pop("rank")
     spatial: Optional[Spatial] = None
     if found is not None:
         m, rel = found
         rest = rest.strip()
         d = m.groupdict().get("d")
-        if rel == "dir_of":
+        if rel in ("east", "west"):
+            spatial = Spatial("left_of" if rel == "east" else "right_of",
+                              _anchor(rest, lex, original, m))
+        elif rel == "dir_of":
             spatial = Spatial("left_of" if d == "left" else "right_of",
                               _anchor(rest, lex, original, m))
         elif rel in ("in_front_of", "behind", "next_to", "in", "on", "under"):
@@ -348,7 +360,7 @@ def _anchor(rest: str, lex: Lexicon, original: str, m: re.Match,
     return _parse(rest, lex, original)
 
 
-def _parse_head(tokens: list[str], lex: Lexicon, original: str) -> dict:
+def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool = False) -> dict:
     colour = size = spatial = None
     rank = 1
     nouns: list[str] = []
@@ -390,7 +402,8 @@ def _parse_head(tokens: list[str], lex: Lexicon, original: str) -> dict:
             noun = last
             colour_tokens.pop()
             colour = lex.normalise_colour(colour_tokens[-1]) if colour_tokens else None
-    if not noun and colour is None and size is None and spatial is None:
+    if not noun and colour is None and size is None and spatial is None and \
+            not (qualified and any(t in _WILDCARD_NOUNS for t in tokens)):
         raise QueryError(f"cannot parse {original!r}: no object named "
                          f"(say what it is, e.g. 'the plate' or 'the red one')")
     return {"noun": noun, "colour": colour, "size": size, "spatial": spatial, "rank": rank}
@@ -533,9 +546,23 @@ class _Resolver:
         excluded = {id(c) for c in exclude}
         others = [c for c in cands if id(c) not in excluded]
         notes: list[str] = []
+        by_id = [c for c in others if q.noun and c.id == q.noun.replace(" ", "_")]
+        if by_id:
+            # A node id ("bowl_2", or a pronoun the command language bound to one).
+            return _Pool(by_id, {id(by_id[0]): 1.0}, by_id[0].category, 1.0, notes)
         if q.noun:
-            m = self.lex.resolve_noun(q.noun, use_embedder=self.use_embedder)
             seen_cat = _seen_category(q.noun, others)
+            group = category_group(q.noun, self.lex) if seen_cat is None else None
+            if group is not None:
+                # "fruit", "containers": every category under the word, not the one the
+                # embedder likes best ("the red fruit" must see the strawberry too).
+                items = [c for c in others if c.category in group]
+                if not items:
+                    return NotFound(cands, f"no {q.noun} (that is: {', '.join(sorted(group))}) "
+                                           f"among: {_seen_list(cands)}")
+                scores = {id(c): c.category_confidence for c in items}
+                return self._colour(q, items, scores, _singular(q.noun), 1.0, notes, cands)
+            m = self.lex.resolve_noun(q.noun, use_embedder=self.use_embedder)
             if seen_cat is not None and (not m.matched or
                                          all(c.category != m.category for c in others)):
                 # A class the graph already holds (a learned detector's "pen holder", a
@@ -567,6 +594,11 @@ class _Resolver:
         # A clearly better label beats a doubtful one of the same category.
         best = max(c.category_confidence for c in items)
         items = [c for c in items if c.category_confidence >= 0.5 * best]
+        return self._colour(q, items, scores, label, conf, notes, cands)
+
+    def _colour(self, q: Query, items: list[Seen], scores: dict[int, float], label: str,
+                conf: float, notes: list[str], cands: list[Seen]) -> Union[_Pool, Resolution]:
+        """The pool of ``items`` that fit the query's colour (exact, else close)."""
         if q.colour is not None:
             sims = {id(c): self.lex.colour_similarity(q.colour, c.colour) for c in items}
             exact = [c for c in items if sims[id(c)] >= 1.0]
@@ -796,3 +828,69 @@ def _inside(t: Seen, a: Seen) -> float:
     if dist > r or t.position_m[2] <= a.position_m[2]:
         return 0.0
     return float(1.0 - 0.5 * dist / r)
+
+
+# --------------------------------------------------------------------------- sets
+
+
+@dataclass(eq=False)
+class Selection(Resolution):
+    """Every object a description fits, for a plural or quantified reference."""
+
+    items: list[Seen]
+    """The objects, left to right (decreasing y)."""
+    why: str
+    """What was selected and from what ("3 cubes", "2 cubes left of the green bowl")."""
+    ok: bool = True
+
+    @property
+    def message(self) -> str:
+        return self.why
+
+
+def select(
+    query: Union[Query, str],
+    candidates: Sequence[Seen],
+    lexicon: Optional[Lexicon] = None,
+    use_embedder: bool = True,
+) -> Union[Selection, NotFound, Ambiguous]:
+    """Every candidate ``query`` describes ("the blocks left of the green bowl", "the red
+    fruit"): the category and colour filter of :func:`resolve`, a relation to an anchor
+    kept for every object that stands in it at all (not only the best), a size word as
+    a class (the big ones: within 70 % of the biggest's volume). A superlative or an
+    ordinal names one object, so the answer is then :func:`resolve`'s single match (as
+    a one-item selection) or its ambiguity. :class:`NotFound` when nothing fits."""
+    lex = lexicon or default_lexicon()
+    q = parse_query(query, lex) if isinstance(query, str) else query
+    cands = list(candidates)
+    if q.spatial is not None and q.spatial.relation in SUPERLATIVES:
+        res = resolve(q, cands, lex, use_embedder)
+        if isinstance(res, Match):
+            return Selection([res.seen], res.reason)
+        return res
+    r = _Resolver(lex, use_embedder)
+    pool = r._pool(q, cands, ())
+    if not isinstance(pool, _Pool):
+        return pool
+    items = list(pool.items)
+    qual = ""
+    if q.spatial is not None:
+        anchors = r._anchors(q.spatial.anchor, cands, pool)
+        if isinstance(anchors, Resolution):
+            return anchors
+        items = [t for t in items
+                 if any(a is not t and _relation_score(q.spatial.relation, t, a) > 0
+                        for a in anchors)]
+        qual = " " + q.spatial.describe()
+        if not items:
+            where = ", ".join(c.where() for c in _left_to_right(pool.items))
+            return NotFound(cands, f"no {pool.label}{qual}; {pool.plural()} seen: {where}")
+    if q.size is not None and len(items) > 1:
+        vols = [c.volume_m3 for c in items]
+        if q.size == "big":
+            items = [c for c in items if c.volume_m3 >= 0.7 * max(vols)]
+        else:
+            items = [c for c in items if c.volume_m3 <= 1.4 * min(vols)]
+    items = _left_to_right(items)
+    return Selection(items, f"{pool.but(qual=qual.strip()).count(len(items))}: "
+                            + _join([c.id for c in items]))

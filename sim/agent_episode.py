@@ -146,6 +146,11 @@ def run_agent_episode(scene: Scene, command: Optional[str] = None, seed: int = 0
         agent = Agent(body, the_brain, pipeline, acfg, memory=memory,
                       checkpoint_path=(out / "checkpoints.sqlite") if out is not None else None,
                       on_event=on_event)
+        # The table box the command's named regions split: a task parameter of the scene
+        # (its workspace, else its placement region), not the ground truth of any object.
+        from unimanip.tools.regions import Workspace
+
+        agent.ctx.workspace = Workspace.from_box(scene.workspace_region)
         if on_agent is not None:
             on_agent(agent)
         t0 = world.sim_time_s

@@ -57,6 +57,9 @@ def test_sim_oracle_json_and_video(tmp_path):
     (("scenes", "show", "vla01_put_carrot_in_yellow_plate", "--out", "x.jpg"), ".png"),
     (("sim", "oracle", "vla01_put_carrot_in_yellow_plate", "--robot", "r2d2"), "unknown robot 'r2d2'"),
     (("scenes", "list", "--suite", "mobile"), "no scenes in suite"),
+    (("sim", "oracle", "vla01_put_carrot_in_yellow_plate", "--seed", "-1"), "got -1"),
+    (("perceive", "vla01_put_carrot_in_yellow_plate", "--size", "0x0"), "got '0x0'"),
+    (("run", " "), "the command is empty"),
 ])
 def test_bad_input_exits_2_with_one_line(args, needle, tmp_path):
     res = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=120, cwd=tmp_path)

@@ -60,7 +60,7 @@ def test_a_grasp_slip_is_recovered(tmp_path):
 
 @pytest.mark.parametrize("command, words", [
     ("put the pineapple in the yellow plate", "pineapple"),
-    ("dance a jig", "rule brain understands"),
+    ("dance a jig", "I understand"),
 ])
 def test_absent_objects_and_unknown_grammar_exit_2_without_motion(tmp_path, command, words):
     proc, res, _ = _episode(tmp_path, command, "--scene", "vla12_put_orange_in_yellow_plate")
@@ -74,12 +74,16 @@ def test_absent_objects_and_unknown_grammar_exit_2_without_motion(tmp_path, comm
     (["--brain", "oracle-of-delphi"], "known brains"),
     (["--variant", "V9"], "choose V1"),
     (["--scene", "no_such_scene"], "no_such_scene"),
+    (["--seed", "-1"], "'--seed': got -1; a seed must be at least 0"),
+    (["--perception", "magic"], "unknown detector 'magic'"),
 ])
-def test_bad_options_are_one_line_errors(tmp_path, args, words):
+def test_bad_options_are_errors_without_a_traceback(tmp_path, args, words):
     proc = _run("run", "put the orange in the yellow plate", "--size", "160x120", *args,
                 tmp_path=tmp_path)
     assert proc.returncode == 2
-    assert words in proc.stderr and "Traceback" not in proc.stderr
+    # An option's bad value is a usage error in typer's box: read it without the box.
+    flat = " ".join(proc.stderr.replace("│", " ").split())
+    assert words in flat and "Traceback" not in proc.stderr
 
 
 def test_graph_prints_the_topology_as_mermaid(tmp_path):

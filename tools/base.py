@@ -83,6 +83,9 @@ class ToolContext:
     """Human-readable lines of what the tools did (the trace keeps them)."""
     stop_requested: Optional[Callable[[], bool]] = None
     """Returns True when the user asked to stop (Ctrl-C); checked between motions."""
+    workspace: Optional[Any] = None
+    """:class:`unimanip.tools.regions.Workspace`: the table box the named regions of a
+    release split (a task parameter); None: ``regions.default_workspace()``."""
 
     def should_stop(self) -> bool:
         return bool(self.stop_requested and self.stop_requested())

@@ -38,6 +38,7 @@ from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, foll
                                            node_box, planning_failure, trajectory_failure,
                                            transit_views, yaws_by_margin)
 from unimanip.tools.operate import straight_trajectory
+from unimanip.tools.regions import RegionName, region_centre, workspace_of
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -69,16 +70,62 @@ PALM_BELOW_TOP_M = 0.045
 """A tall object is grasped with the tcp at least this high below its top, metres: the
 palm, 5 cm behind the tcp, then stays 5 mm above it (a bottle's rim). Objects up to
 9 cm tall are grasped at mid height, as perception proposes."""
+WALL_GUESS_M = 0.008
+"""Thickness assumed for a container's wall (a plate's rim) that a release keeps off,
+metres. Perception measures a container's outer box, not its walls; this is the thickest
+wall of the simulated object library (the basket's 8 mm; plates 4 mm, bowls 5-6 mm)."""
+REST_BAND_M = 0.02
+"""A thing rests on a surface (a tray, a plate's top) when its centre is over the surface's
+footprint and its bottom at most this far above its top, metres: a release's
+PLACE_DROP_M plus about a centimetre of perceived-height error."""
+FLOOR_GRID_M = 0.01
+"""Spacing of the candidate release points on a container's floor, metres."""
+FLOOR_SPOTS = 4
+"""At most this many free floor spots are offered to the planner, best first, each at
+least the held thing's radius (and 2 cm) from those before it: a spot whose approach
+does not plan is then not tried again 1 cm further on."""
+NO_FREE_SPOT = "no free spot on its floor"
+"""How a release into a full container says that it let go above the contents."""
+SIDE_RELATIONS = ("left_of", "right_of", "in_front_of", "behind")
+"""Release relations that put the held object on the table beside a node, on one side."""
+SIDE_AXIS = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
+             "in_front_of": (-1.0, 0.0)}
+"""Unit direction (x, y) in F_b of each side relation (+x away from the robot, +y its left)."""
+TABLE_SPOT_MARGIN_M = 0.01
+"""A spot on the table is free when the held thing's circle keeps this far off every other
+node's (:func:`_radius`), metres."""
+TABLE_SPOT_RING_M = 0.02
+"""Spacing of the rings of candidate spots searched around an occupied release point, m."""
+TABLE_SPOT_SEARCH_M = 0.20
+"""How far from the asked point a free spot is searched for, metres."""
 
 
 class MoveToArgs(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    node: str = Field(description="Id of the SOSG node to move to, e.g. 'orange_1'.")
+    node: Optional[str] = Field(
+        None, description="Id of the SOSG node to move to, e.g. 'orange_1'. Required, except "
+        "for a release at a table region (region) or point (point_m).")
     grasp: bool = Field(False, description="Grasp the node's object on arrival.")
-    release: bool = Field(False, description="Release the held object at the node on arrival.")
-    relation: Literal["in", "on", "near"] = Field(
-        "in", description="With release: put the held object in, on or next to the node.")
+    release: bool = Field(False, description="Release the held object at the node on arrival "
+                          "(or, without a node, at region / point_m on the table).")
+    relation: Literal["in", "on", "near", "left_of", "right_of", "in_front_of", "behind"] = Field(
+        "in", description="With release: put the held object in, on or next to (near) the "
+        "node, or on the table beside it: left_of (+y, the robot's left), right_of (-y), "
+        "in_front_of (-x, nearer the robot), behind (+x, farther).")
+    region: Optional[RegionName] = Field(
+        None, description="With release and no node: put the held object down on the table at "
+        "the centre of this cell of the workspace's 3x3 grid (top = far from the robot, "
+        "left = the robot's left), or the nearest free spot to it.")
+    point_m: Optional[tuple[float, float]] = Field(
+        None, description="With release and no node: put the held object down on the table at "
+        "this (x, y) in the base frame, metres (e.g. back where it was), or the nearest free "
+        "spot to it.")
+    distance_m: Optional[float] = Field(
+        None, gt=0.0, le=0.3, description="With a side relation (left_of, right_of, "
+        "in_front_of, behind): how far from the node's centre along that side to put the held "
+        "object's centre, metres (\"10 cm to the left of the bowl\" = 0.10). Default: just "
+        "clear of the node's footprint.")
     offset_m: tuple[float, float, float] = Field(
         (0.0, 0.0, 0.0), description="Shift of the target position in the base frame, metres "
         "(a grasp repair: the observed offset).")
@@ -104,6 +151,30 @@ class MoveToArgs(BaseModel):
             raise ValueError("lean_rad tilts a grasp; set grasp=true or leave lean_rad out")
         if any(abs(v) > 0.15 or not math.isfinite(v) for v in self.offset_m):
             raise ValueError("offset_m components must be finite and within +-0.15 m")
+        spot = "region" if self.region is not None else "point_m" if self.point_m else None
+        if self.region is not None and self.point_m is not None:
+            raise ValueError("give either region or point_m, not both")
+        if spot and not self.release:
+            raise ValueError(f"{spot} is where a release puts the held object down; set "
+                             "release=true (or leave it out and give a node)")
+        if spot and self.node is not None:
+            raise ValueError(f"{spot} is a place on the table, not next to a node: leave node "
+                             f"out, or use node with relation (near, left_of, ...) instead")
+        if spot and self.relation not in ("in", "on"):
+            raise ValueError(f"relation {self.relation!r} needs a node to be relative to; "
+                             f"with {spot} leave relation out")
+        if self.node is None and not spot:
+            raise ValueError("node is required (or, with release=true, a region or point_m "
+                             "on the table)")
+        if self.point_m is not None and not all(math.isfinite(v) and abs(v) <= 2.0
+                                                for v in self.point_m):
+            raise ValueError("point_m must be finite (x, y) within 2 m of the base, metres")
+        if self.distance_m is not None and self.relation not in SIDE_RELATIONS:
+            raise ValueError(f"distance_m goes with a side relation ({', '.join(SIDE_RELATIONS)}), "
+                             f"not relation={self.relation!r}")
+        if self.relation in SIDE_RELATIONS and not self.release:
+            raise ValueError(f"relation {self.relation!r} says where a release puts the held "
+                             "object; set release=true")
         return self
 
 
@@ -113,10 +184,19 @@ class MoveTo(Tool):
                    "along a collision-free path. With grasp=true, pick the object up "
                    "(top-down grasp, lifted afterwards); for a cabinet, grasp its drawer "
                    "handle and stay there (then operate pulls or pushes it). With "
-                   "release=true, put the held object in/on/near the node and retreat.")
+                   "release=true, put the held object in/on/near the node and retreat; "
+                   "relation left_of/right_of/in_front_of/behind puts it on the table on "
+                   "that side of the node (distance_m from the node's centre, else just "
+                   "clear of it). A release without a node puts it on the table: at a "
+                   "region of the workspace (region, e.g. 'top_right'; top = far from the "
+                   "robot, left = the robot's left) or at point_m (x, y) in the base frame, "
+                   "or the nearest free spot to it.")
     Args = MoveToArgs
 
     def check(self, args: MoveToArgs, ctx: ToolContext) -> None:
+        if args.node is None:   # a release at a region or point of the table: in reach?
+            table_spots(table_target(args, ctx), None, [], ctx.body.spec, k=1)
+            return
         node = node_or_error(ctx, args.node, self.name)
         if args.grasp and grasp_part(node) is None:
             width = args.aperture_m or node.kinematic.aperture_m
@@ -129,8 +209,10 @@ class MoveTo(Tool):
     # -- the tool ------------------------------------------------------------------------
 
     def run(self, args: MoveToArgs, ctx: ToolContext) -> ToolResult:
-        node = node_or_error(ctx, args.node, self.name)
+        node = node_or_error(ctx, args.node, self.name) if args.node is not None else None
         try:
+            if node is None:   # the validator allows this only for a release
+                return self._release(args, None, ctx)
             if args.grasp and grasp_part(node) is not None:
                 return self._grasp_part(args, node, ctx)
             if args.grasp:
@@ -346,53 +428,74 @@ class MoveTo(Tool):
 
     # -- release -------------------------------------------------------------------------
 
-    def _release(self, args: MoveToArgs, node: Node, ctx: ToolContext) -> ToolResult:
+    def _release(self, args: MoveToArgs, node: Optional[Node], ctx: ToolContext) -> ToolResult:
+        """Release the held object at ``node`` (``args.relation``), or, with ``node`` None,
+        on the table at ``args.region`` / ``args.point_m``."""
         if not ctx.holding:
             return ToolResult(False, "release needs a held object; grasp one first",
                               "not_holding")
-        if ctx.holding == node.id:
+        if node is not None and ctx.holding == node.id:
             return ToolResult(False, f"cannot put {node.id} {args.relation} itself", "bad_target")
         spec = ctx.body.spec
+        where = f"{args.relation} {node.id}" if node is not None else table_target_name(args)
+        centre = node.position_m if node is not None else \
+            np.append(table_target(args, ctx), 0.0)
         # Look at the destination first: its pose from a frame centred on it, and a
         # single-view occupancy that sees all of it (a container at the edge of the scan
         # views is partly unknown space there, which the planner must treat as occupied).
-        look = look_down_at(ctx, node.position_m, ctx.carry_speed_scale, what=node.id)
+        look = look_down_at(ctx, centre, ctx.carry_speed_scale,
+                            what=node.id if node is not None else where)
         if look is not None and ctx.refresh is not None:
             ctx.refresh(look)
-            if args.node in ctx.sosg and ctx.sosg.get(args.node).present:
+            if node is not None and args.node in ctx.sosg and ctx.sosg.get(args.node).present:
                 node = ctx.sosg.get(args.node)
         held = ctx.sosg.get(ctx.holding)
         frames = ([look] if look is not None else []) + list(ctx.frames)
-        spots, surface_z = self.place_spots(args, node, held, ctx, frames)
+        tiers = self.release_tiers(args, node, held, ctx, frames)
         reach_below = max(ctx.held_hang_m, spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
-        z = surface_z + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m
-        views = ([look] if look is not None else []) + \
-            frames_seeing(ctx.frames, box_corners(node.position_m, node.kinematic.extents_m), k=2)
-        exclude = [_node_box(node, margin_m=0.01), _node_box(held, margin_m=0.015)]
-        pole = pole_part(node) if args.relation == "on" else None
+        seen_corners = box_corners(node.position_m, node.kinematic.extents_m) \
+            if node is not None else [np.append(s, 0.0) for s in tiers[0][0][:1]]
+        views = ([look] if look is not None else []) + frames_seeing(ctx.frames, seen_corners, k=2)
+        exclude = ([_node_box(node, margin_m=0.01)] if node is not None else []) + \
+            [_node_box(held, margin_m=0.015)]
+        pole = pole_part(node) if node is not None and args.relation == "on" else None
         if pole is not None:   # the pole is part of the target, as its plate is
             exclude.append(_pole_box(node, pole, margin_m=0.01))
+        q_now = ctx.body.state()
+        yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
+        # The preferred release points first (a free spot on a container's floor); when
+        # none of them plans, the next tier (letting go above what is already there).
+        for i, (spots, surface_z, placement) in enumerate(tiers):
+            z = surface_z + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m
+            goals = []
+            for xy in spots:
+                # A two-finger release is symmetric under a half turn. Candidates: the
+                # current heading, and the heading turned with the base (the wrist joint
+                # then stays where it is), each up to a half turn; ranked by joint-limit
+                # margin there.
+                turn = math.atan2(xy[1], xy[0]) - math.atan2(q_now.base_T_tcp[1, 3],
+                                                             q_now.base_T_tcp[0, 3])
+                cands = [yaw_now + d + k * math.pi for d in (0.0, turn) for k in (0, -1, 1)]
+                yaws = [args.yaw_rad] if args.yaw_rad is not None else \
+                    (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
+                     or cands[:3])
+                goals += [top_down((xy[0], xy[1], z), y) for y in yaws[:4]]
+            try:
+                goal, res = _first_that_plans(ctx, goals, f"carry to {node.id if node else where}",
+                                              views, exclude,
+                                              ctx.carry_speed_scale)
+                break
+            except PlanningError:
+                if i == len(tiers) - 1:
+                    raise
+                ctx.log(f"release {held.id} {where}: {placement} does not "
+                        f"plan; trying {tiers[i + 1][2]}")
+        ctx.log(f"release {held.id} {where}: {placement}")
         # A ring let go over a pole slides down it onto the board.
         rest_z = float(node.position_m[2] + node.kinematic.extents_m[2] / 2) \
             if pole is not None and threads(held) else surface_z
-        q_now = ctx.body.state()
-        yaw_now = math.atan2(q_now.base_T_tcp[1, 0], q_now.base_T_tcp[0, 0])
-        goals = []
-        for xy in spots:
-            # A two-finger release is symmetric under a half turn. Candidates: the current
-            # heading, and the heading turned with the base (the wrist joint then stays
-            # where it is), each up to a half turn; ranked by joint-limit margin there.
-            turn = math.atan2(xy[1], xy[0]) - math.atan2(q_now.base_T_tcp[1, 3],
-                                                         q_now.base_T_tcp[0, 3])
-            cands = [yaw_now + d + k * math.pi for d in (0.0, turn) for k in (0, -1, 1)]
-            yaws = [args.yaw_rad] if args.yaw_rad is not None else \
-                (yaws_by_margin(ctx.planner, (xy[0], xy[1], z), cands, q_now.joint_positions)
-                 or cands[:3])
-            goals += [top_down((xy[0], xy[1], z), y) for y in yaws[:4]]
-        goal, res = _first_that_plans(ctx, goals, f"carry to {node.id}", views, exclude,
-                                      ctx.carry_speed_scale)
         xy = goal[:2, 3]
-        data = {"place_T": goal.tolist(), "surface_z_m": rest_z}
+        data = {"place_T": goal.tolist(), "surface_z_m": rest_z, "placement": placement}
         if res is not None:
             res.data.update(data)
             return res
@@ -415,34 +518,94 @@ class MoveTo(Tool):
         if before < HOLD_MIN_OPENING_M:
             ctx.sosg.mark_absent(placed, ctx.body.state().stamp_s, source=self.name)
             return ToolResult(False, f"{placed} was no longer in the gripper when it arrived "
-                              f"over {node.id}", "grasp_slip", data, moved=True)
-        return ToolResult(True, f"released {placed} {args.relation} {node.id}", data=data,
-                          moved=True)
+                              f"{where}", "grasp_slip", data, moved=True)
+        full = placement.startswith(NO_FREE_SPOT)
+        return ToolResult(True, f"released {placed} {where}"
+                          + (f" ({placement})" if full else ""), data=data, moved=True)
 
     def place_spots(self, args: MoveToArgs, node: Node, held: Node, ctx: ToolContext,
                     frames: list[Observation]) -> tuple[list[np.ndarray], float]:
         """Release points xy (F_b), best first, and the height of the surface under them
-        (for a ring going over a pole: the pole's top)."""
+        (for a ring going over a pole: the pole's top): the first of :meth:`release_tiers`."""
+        spots, surface_z, _ = self.release_tiers(args, node, held, ctx, frames)[0]
+        return spots, surface_z
+
+    def release_tiers(self, args: MoveToArgs, node: Node, held: Node, ctx: ToolContext,
+                      frames: list[Observation]) -> list[tuple[list[np.ndarray], float, str]]:
+        """Where to let go, in order of preference: (release points xy (F_b) best first,
+        height of the surface under them, what they are, for the log and the report).
+
+        ``in`` or ``on`` a container or support with things already in or on it: first
+        the free spots of its floor (:func:`floor_spots`), then, or only when none fits
+        (it is full), its centre above what is already there. Empty, it is its centre,
+        as for a single object.
+
+        Without a node (``region`` / ``point_m``): on the table (z = 0) at that point, or
+        the nearest free reachable spot around it (:func:`table_spots`). A side relation
+        (``left_of`` ...): on the table beside the node on that side (:func:`side_spots`)."""
+        if node is None:
+            target = table_target(args, ctx)
+            spots = table_spots(target, held, _others(ctx, held), ctx.body.spec, frames)
+            free = bool(np.allclose(spots[0], target))
+            return [([s + np.asarray(args.offset_m[:2]) for s in spots], 0.0,
+                     f"the table {table_target_name(args)}"
+                     + ("" if free else ", the nearest free reachable spot to it"))]
+        if args.relation in SIDE_RELATIONS:
+            spots = side_spots(node, args.relation, held, _others(ctx, held, node),
+                               ctx.body.spec, frames, args.distance_m)
+            return [([s + np.asarray(args.offset_m[:2]) for s in spots], 0.0,
+                     f"the table {args.relation.replace('_', ' ')} it")]
         top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
-        xy = node.position_m[:2] + np.asarray(args.offset_m[:2])
+        off = np.asarray(args.offset_m[:2])
+        xy = node.position_m[:2] + off
         pole = pole_part(node)
         if args.relation == "on" and pole is not None:
             # A peg board: a ring goes down over its pole (released just above the pole's
             # top, centred on its axis: the tcp holds the ring at its centre), anything
             # else onto the free part of the board, away from the pole.
             if threads(held):
-                return [pole.pose[:2, 3] + np.asarray(args.offset_m[:2])], float(pole.pose[2, 3])
-            return [free_spot(node) + np.asarray(args.offset_m[:2])], top
+                return [([pole.pose[:2, 3] + off], float(pole.pose[2, 3]), "over its pole")]
+            return [([free_spot(node) + off], top, "on the board, away from its pole")]
+        if args.relation == "near":
+            spots = self._spots_near(node, held, ctx, frames)
+            return [([s + off for s in spots], 0.0, "beside it")]
         if args.relation == "on":
-            return [xy], top
-        if args.relation == "in":
+            surface = top
+        else:
             height = float(node.kinematic.extents_m[2])
-            floor = top if height < SHALLOW_CONTAINER_M else top - 0.5 * height
+            surface = top if height < SHALLOW_CONTAINER_M else top - 0.5 * height
+        if node.role not in (Role.CONTAINER, Role.SUPPORT):
+            if args.relation == "on":   # on top of a cube, say: centred on it
+                return [([xy], top, "on its top")]
             # Something already in it (the apple in the bowl the banana goes into): let go
             # above it, as a person would, not down into it.
-            return [xy], max([floor, *(_top(n) for n in _inside(node, ctx, held))])
-        spots = self._spots_near(node, held, ctx, frames)
-        return [s + np.asarray(args.offset_m[:2]) for s in spots], 0.0
+            return [([xy], max([surface, *(_top(n) for n in _inside(node, ctx, held))]),
+                     "its centre")]
+        # What already rests in or on it (a thing on a tray sits on its top face, up to
+        # REST_BAND_M above it; in a bowl, below its rim).
+        contents = _inside(node, ctx, held, above_m=REST_BAND_M)
+        if not contents:
+            return [([xy], surface, "the centre of its floor (nothing there yet)")]
+        names = ", ".join(n.id for n in contents)
+        # Let go above them, as a person would, not down into them: the fallback.
+        above = ([xy], max([surface, *(_top(n) for n in contents)]),
+                 f"{NO_FREE_SPOT} beside {names}: let go above them at its centre")
+        spec = ctx.body.spec
+        r_held = plan_radius(held)
+        # Where the fingertips will be as they open (as _release computes the tcp height).
+        reach_below = max(ctx.held_hang_m, spec.fingertip_past_tcp_m + FINGERTIP_TABLE_CLEARANCE_M)
+        tips_z = surface + reach_below + PLACE_DROP_M + args.offset_m[2] - args.lower_m \
+            - spec.fingertip_past_tcp_m
+        # Off the wall by its thickness and by the held thing's radius; when the fingertips
+        # open below the rim (down in a bowl or bin), also by the open pads' reach.
+        margin = WALL_GUESS_M + (max(r_held, _open_half_span(spec)) if tips_z < top else r_held)
+        spots = floor_spots(node, held, contents, margin_m=margin,
+                            reach_m=(spec.min_reach_m + 0.02, spec.reach_m - 0.02),
+                            offset_xy=off,
+                            enough_gap_m=max(_open_half_span(spec) - r_held, 0.01))
+        if not spots:
+            return [above]
+        return [(spots, surface, f"a free spot on its floor, clear of {names}"), above]
 
     def _spots_near(self, ref: Node, held: Node, ctx: ToolContext,
                     frames: list[Observation], k: int = 4) -> list[np.ndarray]:
@@ -451,7 +614,7 @@ class MoveTo(Tool):
         other nodes' footprints."""
         spec = ctx.body.spec
         r_held = _radius(held)
-        half_span = spec.gripper_max_width_m / 2 + 0.015  # open pads plus their thickness
+        half_span = _open_half_span(spec)
         others = [n for n in ctx.sosg.nodes() if n.id not in (ref.id, held.id)]
         scored = []
         for ang in np.linspace(-math.pi, math.pi, 24, endpoint=False):
@@ -563,6 +726,239 @@ def _radius(node: Node) -> float:
     return float(np.hypot(*node.kinematic.extents_m[:2]) / 2)
 
 
+def _open_half_span(spec) -> float:
+    """How far the open finger pads reach out from the tcp, metres: half the widest
+    opening plus the pads' thickness."""
+    return spec.gripper_max_width_m / 2 + 0.015
+
+
+def plan_radius(node: Node) -> float:
+    """Radius of the circle about the node's centre that holds its footprint, metres:
+    for a round thing (a sphere, or a near-square footprint of anything but a box: an
+    orange, a cup) half its larger side, else half its footprint's diagonal (a box turns
+    its corners through that)."""
+    a, b = sorted(float(v) for v in node.kinematic.extents_m[:2])
+    if node.physical.shape == "sphere" or (node.physical.shape != "box" and a > 0
+                                           and b / a <= 1.15):
+        return b / 2
+    return float(np.hypot(a, b) / 2)
+
+
+def round_footprint(node: Node) -> bool:
+    """Whether the node's outline seen from above is a disc (a plate, a bowl) rather than
+    its box: the lexicon's ``footprint`` for its category when it says, else a flat or
+    open-topped thing whose two footprint sides differ by at most 15 %."""
+    try:
+        from unimanip.perception.lexicon import default_lexicon
+
+        lex = default_lexicon()
+        _, category = lex.split_label(node.category)
+        said = lex.get(category).footprint if category else None
+    except Exception:   # no lexicon: judge by the outline
+        said = None
+    if said is not None:
+        return said == "round"
+    a, b = sorted(float(v) for v in node.kinematic.extents_m[:2])
+    return node.physical.shape in ("flat_disc", "open_top_concave", "sphere") and a > 0 \
+        and b / a <= 1.15
+
+
+def floor_spots(container: Node, held: Node, contents: list[Node], margin_m: float,
+                reach_m: tuple[float, float] = (0.0, math.inf), offset_xy=(0.0, 0.0),
+                enough_gap_m: float = 0.02, k: int = FLOOR_SPOTS) -> list[np.ndarray]:
+    """Free release points for ``held`` on ``container``'s floor, xy in F_b (``offset_xy``
+    added), best first; [] when none fits (the container is full).
+
+    Candidates: a FLOOR_GRID_M grid over the container's footprint (its pose's yaw-aligned
+    extents; the inscribed ellipse when :func:`round_footprint`) shrunk by ``margin_m``,
+    and that shrunk outline itself. Free: the held thing's circle (:func:`plan_radius`)
+    clear of every content's circle. Reachable: the point with the offset lies within
+    ``reach_m`` (min, max) of the base axis. Best first: the largest gap to the contents
+    (centre distance less both radii), counted up to ``enough_gap_m`` (more room is no
+    better: the open fingers no longer reach the neighbour), then nearest the centre, then
+    by grid position (deterministic). Of those, up to ``k``, each at least the held
+    thing's radius (and 2 cm) from the ones before it."""
+    hx, hy = (float(v) / 2 - margin_m for v in container.kinematic.extents_m[:2])
+    if hx < 0.0 or hy < 0.0:
+        return []
+    round_ = round_footprint(container)
+
+    def axis(h: float) -> np.ndarray:
+        n = int(math.floor(h / FLOOR_GRID_M + 1e-9))
+        return np.unique(np.concatenate([FLOOR_GRID_M * np.arange(-n, n + 1), [-h, h]]))
+
+    U, V = (g.ravel() for g in np.meshgrid(axis(hx), axis(hy), indexing="ij"))
+    if round_:
+        inside = (U / max(hx, 1e-9)) ** 2 + (V / max(hy, 1e-9)) ** 2 <= 1.0 + 1e-9
+        t = np.linspace(-math.pi, math.pi, 48, endpoint=False)
+        U = np.concatenate([U[inside], hx * np.cos(t)])
+        V = np.concatenate([V[inside], hy * np.sin(t)])
+    local = np.stack([U, V], axis=1)
+    c, s = math.cos(container.kinematic.yaw_rad), math.sin(container.kinematic.yaw_rad)
+    pts = container.position_m[:2] + local @ np.array([[c, s], [-s, c]])
+    out = pts + np.asarray(offset_xy, dtype=float)[:2]
+    r_held = plan_radius(held)
+    if contents:
+        centres = np.array([n.position_m[:2] for n in contents])
+        radii = np.array([plan_radius(n) for n in contents])
+        gap = (np.linalg.norm(pts[:, None, :] - centres[None, :, :], axis=2)
+               - r_held - radii[None, :]).min(axis=1)
+    else:
+        gap = np.full(len(pts), math.inf)
+    reach = np.hypot(out[:, 0], out[:, 1])
+    ok = (gap >= 0.0) & (reach >= reach_m[0]) & (reach <= reach_m[1])
+    if not ok.any():
+        return []
+    idx = np.flatnonzero(ok)
+    score = np.round(np.minimum(gap[idx], enough_gap_m), 6)
+    centre_d = np.round(np.hypot(U[idx], V[idx]), 6)
+    order = idx[np.lexsort((V[idx], U[idx], centre_d, -score))]
+    spread = max(r_held, 0.02)
+    chosen: list[int] = []
+    for i in order:
+        if all(np.linalg.norm(pts[i] - pts[j]) >= spread for j in chosen):
+            chosen.append(int(i))
+            if len(chosen) == k:
+                break
+    return [out[i].copy() for i in chosen]
+
+
+def table_target(args: MoveToArgs, ctx: ToolContext) -> np.ndarray:
+    """The asked release point (x, y) on the table, F_b: the centre of ``args.region`` of
+    the context's workspace (:func:`unimanip.tools.regions.workspace_of`), or
+    ``args.point_m``."""
+    if args.region is not None:
+        return region_centre(args.region, workspace_of(ctx))
+    return np.asarray(args.point_m, dtype=float)
+
+
+def table_target_name(args: MoveToArgs) -> str:
+    if args.region is not None:
+        return f"at {args.region}"
+    return f"at ({args.point_m[0]:.3f}, {args.point_m[1]:.3f}) m"
+
+
+def _others(ctx: ToolContext, held: Optional[Node], ref: Optional[Node] = None) -> list[Node]:
+    """The present nodes a table release must keep clear of: all but the held one (and
+    the reference a side release is relative to)."""
+    skip = {n.id for n in (held, ref) if n is not None}
+    return [n for n in ctx.sosg.nodes() if n.id not in skip]
+
+
+def _table_candidates(pts: np.ndarray, r_held: float, others: list[Node], spec,
+                      frames: list[Observation]):
+    """(reachable mask, clearance, free mask, seen mask) of candidate table points: the
+    clearance of the held thing's circle from every other node's (:func:`_radius`), free
+    when at least TABLE_SPOT_MARGIN_M; reachable as :meth:`MoveTo._spots_near` asks."""
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    reach = (r >= spec.min_reach_m + 0.02) & (r <= spec.reach_m - 0.02)
+    if others:
+        centres = np.array([n.position_m[:2] for n in others])
+        radii = np.array([_radius(n) for n in others])
+        clear = (np.linalg.norm(pts[:, None, :] - centres[None], axis=2)
+                 - radii[None, :]).min(axis=1) - r_held
+    else:
+        clear = np.full(len(pts), 1.0)
+    free = clear >= TABLE_SPOT_MARGIN_M
+    seen = np.array([any(in_view(f, np.append(p, 0.0)) for f in frames) for p in pts],
+                    dtype=bool) if frames else np.zeros(len(pts), dtype=bool)
+    return reach, clear, free, seen
+
+
+def table_spots(target_xy, held: Optional[Node], others: list[Node], spec,
+                frames: list[Observation] = (), k: int = 4,
+                r_held: Optional[float] = None) -> list[np.ndarray]:
+    """Release points on the table (xy, F_b) for a held thing asked to go at
+    ``target_xy``, best first: the point itself when it is free and reachable, else the
+    nearest free reachable points around it (rings TABLE_SPOT_RING_M apart, out to
+    TABLE_SPOT_SEARCH_M), each at least the held thing's radius (and 2 cm) from those
+    before it. Free: the held thing's circle (:func:`_radius`) at least
+    TABLE_SPOT_MARGIN_M off every node of ``others``. Ties go to a spot a frame sees,
+    then to the larger clearance. When nothing near is free, the most clear spots.
+    ToolArgumentError when nothing around the point is within reach."""
+    target = np.asarray(target_xy, dtype=float)[:2]
+    r_held = (_radius(held) if held is not None else 0.0) if r_held is None else r_held
+    pts, dist = [target], [0.0]
+    n_rings = int(round(TABLE_SPOT_SEARCH_M / TABLE_SPOT_RING_M))
+    for i in range(1, n_rings + 1):
+        rho = i * TABLE_SPOT_RING_M
+        n = max(8, int(math.ceil(2 * math.pi * rho / TABLE_SPOT_RING_M)))
+        for ang in np.linspace(-math.pi, math.pi, n, endpoint=False):
+            pts.append(target + rho * np.array([math.cos(ang), math.sin(ang)]))
+            dist.append(rho)
+    pts, dist = np.array(pts), np.array(dist)
+    reach, clear, free, seen = _table_candidates(pts, r_held, others, spec, frames)
+    idx = np.flatnonzero(reach)
+    if not len(idx):
+        raise ToolArgumentError(f"move_to: ({target[0]:.3f}, {target[1]:.3f}) m on the table "
+                                f"is out of the arm's reach ({spec.min_reach_m:.2f}-"
+                                f"{spec.reach_m:.2f} m from the base), and so is everything "
+                                f"within {TABLE_SPOT_SEARCH_M:.2f} m of it")
+    # Free ones nearest the asked point first; if none is free, the clearest.
+    first = np.where(free[idx], np.round(dist[idx], 6), 10.0 - np.minimum(clear[idx], 1.0))
+    order = idx[np.lexsort((-np.round(np.minimum(clear[idx], 0.05), 6), ~seen[idx], first,
+                            ~free[idx]))]
+    spread = max(r_held, 0.02)
+    chosen: list[int] = []
+    for i in order:
+        if all(np.linalg.norm(pts[i] - pts[j]) >= spread for j in chosen):
+            chosen.append(int(i))
+            if len(chosen) == k:
+                break
+    return [pts[i].copy() for i in chosen]
+
+
+SIDE_OFFSETS_RAD = tuple(math.radians(d) for d in (0, 10, -10, 20, -20, 30, -30))
+"""Headings off a side's axis at which beside-spots are tried (all well inside the 45
+degree cone that makes the side), nearest the axis first."""
+SIDE_FARTHER_M = (0.0, 0.02, 0.04, 0.06)
+"""Without ``distance_m``: how much farther than just clear of the reference a beside-spot
+may be tried when the nearer ones are taken, metres."""
+
+
+def side_spots(ref: Node, relation: str, held: Optional[Node], others: list[Node], spec,
+               frames: list[Observation] = (), distance_m: Optional[float] = None,
+               k: int = 4) -> list[np.ndarray]:
+    """Release points on the table beside ``ref`` on the ``relation`` side (left_of = +y,
+    right_of = -y, behind = +x, in_front_of = -x in F_b), best first.
+
+    Each lies along a heading within SIDE_OFFSETS_RAD of the side's axis from ``ref``'s
+    centre, at ``distance_m`` from it when given (Code-as-Policies' "10 cm to the left of
+    the bowl": the point 10 cm from its centre), else, as for ``near``
+    (:meth:`MoveTo._spots_near`), out from its footprint's edge by the larger of the held
+    thing's radius and the open fingers' reach, plus 1 cm (then up to SIDE_FARTHER_M
+    farther). Reachable ones only; free ones first (as :func:`table_spots`), then the
+    nearest, nearest the axis, seen by a frame, clearest."""
+    ax, ay = SIDE_AXIS[relation]
+    a0 = math.atan2(ay, ax)
+    r_held = _radius(held) if held is not None else 0.0
+    half_span = _open_half_span(spec)
+    pts, keys = [], []
+    for off in SIDE_OFFSETS_RAD:
+        ang = a0 + off
+        u = np.array([math.cos(ang), math.sin(ang)])
+        if distance_m is not None:
+            gaps = [(float(distance_m), 0.0)]
+        else:
+            base = _edge_distance(ref, ang) + max(r_held, half_span) + 0.01
+            gaps = [(base + e, e) for e in SIDE_FARTHER_M]
+        for gap, extra in gaps:
+            pts.append(ref.position_m[:2] + gap * u)
+            keys.append((extra, abs(off)))
+    pts = np.array(pts)
+    reach, clear, free, seen = _table_candidates(pts, r_held, others, spec, frames)
+    idx = np.flatnonzero(reach)
+    if not len(idx):
+        raise ToolArgumentError(f"move_to: no reachable spot {relation} {ref.id} on the "
+                                f"table (the arm reaches {spec.min_reach_m:.2f}-"
+                                f"{spec.reach_m:.2f} m from its base)")
+    extra = np.array([keys[i][0] for i in idx])
+    off = np.round(np.array([keys[i][1] for i in idx]), 6)
+    order = idx[np.lexsort((-np.round(np.minimum(clear[idx], 0.05), 6), ~seen[idx], off, extra,
+                            ~free[idx]))]
+    return [pts[i].copy() for i in order[:k]]
+
+
 def _node_box(node: Node, margin_m: float) -> ExclusionBox:
     return node_box(node, margin_m)
 
@@ -593,9 +989,10 @@ def _top(node: Node) -> float:
     return float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
 
 
-def _inside(container: Node, ctx: ToolContext, held: Node) -> list[Node]:
+def _inside(container: Node, ctx: ToolContext, held: Node, above_m: float = 0.0) -> list[Node]:
     """The nodes resting in ``container``: centre within its footprint (its yaw-aligned
-    box), bottom below its rim; not the held object."""
+    box), bottom below its rim (with ``above_m``, up to that far above it: what rests on
+    a tray's top); not the held object."""
     R = container.pose[:3, :3]
     half = container.kinematic.extents_m[:2] / 2
     rim = _top(container)
@@ -605,7 +1002,7 @@ def _inside(container: Node, ctx: ToolContext, held: Node) -> list[Node]:
             continue
         local = R[:2, :2].T @ (n.position_m[:2] - container.position_m[:2])
         bottom = float(n.position_m[2] - n.kinematic.extents_m[2] / 2)
-        if np.all(np.abs(local) <= half) and bottom < rim:
+        if np.all(np.abs(local) <= half) and bottom < rim + above_m:
             out.append(n)
     return out
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import os
 import sys
 from pathlib import Path
 from typing import Optional
@@ -53,20 +54,153 @@ def user_errors(fn):
     return wrapper
 
 
+# -- option checks -----------------------------------------------------------------------
+# Typer option callbacks: a bad value stops the command while its options are parsed,
+# before any world is built, with exit code 2 and "Invalid value for '--opt': got X; what
+# is allowed". Checks that need two options together raise UniManipError in the command
+# (user_errors turns it into exit code 2).
+
+
+def option_check(test):
+    """An option callback from ``test(value) -> None or the reason it is wrong`` (a list
+    option's values are checked one by one; an absent option is not checked)."""
+
+    def callback(ctx: typer.Context, value):
+        if value is None or ctx.resilient_parsing:
+            return value
+        for v in (value if isinstance(value, (list, tuple)) else [value]):
+            reason = test(v)
+            if reason:
+                raise typer.BadParameter(reason)
+        return value
+
+    return callback
+
+
+def at_least(lo, what: str):
+    """A number that must be ``>= lo``."""
+    return option_check(lambda v: None if v >= lo else f"got {v}; {what} must be at least {lo}")
+
+
+def between(lo, hi, what: str):
+    """A number in ``[lo, hi]``."""
+    return option_check(lambda v: None if lo <= v <= hi else
+                        f"got {v}; {what} must be between {lo} and {hi}")
+
+
+def says_something(text: str) -> bool:
+    """Whether ``text`` has a letter or digit in it (not empty, blank or punctuation)."""
+    return any(ch.isalnum() for ch in text)
+
+
+def not_blank(what: str):
+    """Text that must say something; ``what`` says what to give instead."""
+    return option_check(lambda v: None if says_something(v) else f"got {v!r}; {what}")
+
+
+def one_of(names, kind: str):
+    """A name from ``names()`` (a registry's, looked up only when the option is used)."""
+
+    def test(v):
+        known = list(names())
+        return None if v in known else f"unknown {kind} {v!r}; known {kind}s: {', '.join(known)}"
+
+    return option_check(test)
+
+
+def project_check(validate):
+    """A value the project's own ``validate(value)`` accepts (its UniManipError is the reason)."""
+
+    def test(v):
+        try:
+            validate(v)
+        except UniManipError as exc:
+            return str(exc)
+        return None
+
+    return option_check(test)
+
+
+def _path_problem(p: Path, folder: bool) -> Optional[str]:
+    """Why ``p`` cannot be written as a folder (or a file), or None."""
+    try:
+        if p.exists():
+            if folder and not p.is_dir():
+                return f"{p} is a file; give a folder"
+            if not folder and p.is_dir():
+                return f"{p} is a folder; give a file name"
+            return None if os.access(p, os.W_OK) else f"{p} is not writable"
+        parent = next(a for a in p.parents if a.exists())
+    except OSError as exc:
+        return f"cannot use {p}: {exc.strerror or exc}"
+    if not parent.is_dir():
+        return f"{parent} is a file, so {p} cannot be created; give another path"
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f"{parent} is not writable, so {p} cannot be created; give another path"
+    return None
+
+
+def output_folder():
+    """A folder to write into (created if missing)."""
+    return option_check(lambda p: _path_problem(p, folder=True))
+
+
+def output_file(suffix: str):
+    """A file to write, named ``*<suffix>`` (its folders are created if missing)."""
+
+    def test(p: Path):
+        if p.suffix.lower() != suffix:
+            return f"got {str(p)!r}; give a {suffix} file name"
+        return _path_problem(p, folder=False)
+
+    return option_check(test)
+
+
+def _seed_option():
+    return at_least(0, "a seed")
+
+
+def _robot_names():
+    from unimanip.robots import ROBOTS
+
+    return ROBOTS.names()
+
+
+def _detector_names():
+    from unimanip.perception.registry import DETECTORS
+
+    return DETECTORS.names()
+
+
+def _brain_names():
+    from unimanip.agent.brains.registry import BRAINS
+
+    return BRAINS.names()
+
+
 @app.callback()
 def _root(verbose: bool = typer.Option(False, "--verbose", "-v", help="Log progress to stderr.")) -> None:
     logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
 
 
+MAX_IMAGE_SIDE = 4096
+
+
 def _image_size(size: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in size.lower().split("x"))
-        if w < 32 or h < 24:
+        if w < 32 or h < 24 or max(w, h) > MAX_IMAGE_SIDE:
             raise ValueError
         return w, h
     except ValueError:
-        raise UniManipError(f"--size must look like 640x480 (at least 32x24), got {size!r}") from None
+        raise UniManipError(f"got {size!r}; --size is WxH like 640x480, at least 32x24 and "
+                            f"at most {MAX_IMAGE_SIDE} a side") from None
+
+
+def _size_option():
+    """The --size callback: WxH, at least 32x24."""
+    return project_check(_image_size)
 
 
 def _config(size: str = "640x480", noise: bool = True):
@@ -115,10 +249,15 @@ def scenes_list(as_json: bool = typer.Option(False, "--json", help="Print JSON."
 @scenes_app.command("show")
 @user_errors
 def scenes_show(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
-                out_path: Path = typer.Option(..., "--out", help="PNG file to write."),
-                seed: int = typer.Option(0, help="Randomisation seed."),
-                robot: Optional[str] = typer.Option(None, help="Override the scene's robot (a1, rm65)."),
-                size: str = typer.Option("640x480", help="Wrist image size WxH.")) -> None:
+                out_path: Path = typer.Option(..., "--out", help="PNG file to write.",
+                                              callback=output_file(".png")),
+                seed: int = typer.Option(0, help="Randomisation seed (>= 0).",
+                                         callback=_seed_option()),
+                robot: Optional[str] = typer.Option(None, help="Override the scene's robot "
+                                                    "(a1, rm65).",
+                                                    callback=one_of(_robot_names, "robot")),
+                size: str = typer.Option("640x480", help="Wrist image size WxH.",
+                                         callback=_size_option())) -> None:
     """Write a picture of a scene: third-person view, wrist RGB and wrist depth."""
     from unimanip.motion.trajectory import smoothstep_move
     from unimanip.sim.embodiment import SimEmbodiment
@@ -146,11 +285,16 @@ def scenes_show(scene: str = typer.Argument(..., help="A named scene or a scene 
 @sim_app.command("oracle")
 @user_errors
 def sim_oracle(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
-               seed: int = typer.Option(0, help="Randomisation seed."),
-               robot: Optional[str] = typer.Option(None, help="Override the scene's robot (a1, rm65)."),
+               seed: int = typer.Option(0, help="Randomisation seed (>= 0).",
+                                        callback=_seed_option()),
+               robot: Optional[str] = typer.Option(None, help="Override the scene's robot "
+                                                   "(a1, rm65).",
+                                                   callback=one_of(_robot_names, "robot")),
                as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-               video: Optional[Path] = typer.Option(None, help="Write a GIF of the episode."),
-               size: str = typer.Option("320x240", help="Wrist image size WxH.")) -> None:
+               video: Optional[Path] = typer.Option(None, help="Write a GIF of the episode.",
+                                                    callback=output_file(".gif")),
+               size: str = typer.Option("320x240", help="Wrist image size WxH.",
+                                        callback=_size_option())) -> None:
     """Solve a scene with the scripted oracle (reads ground truth) and print the judge's verdict."""
     from unimanip.sim.episode import run_oracle_episode
     from unimanip.sim.scene import load_scene
@@ -190,15 +334,24 @@ def _print_verdict(result) -> None:
 @app.command("perceive")
 @user_errors
 def perceive(scene: str = typer.Argument(..., help="A named scene or a scene .yaml file."),
-             seed: int = typer.Option(0, help="Randomisation seed."),
+             seed: int = typer.Option(0, help="Randomisation seed (>= 0).",
+                                      callback=_seed_option()),
              query: Optional[str] = typer.Option(None, help="A referring expression to ground, "
-                                                 "e.g. 'the left plate'."),
-             backend: str = typer.Option("classic", help="Detector backend (see DETECTORS)."),
+                                                 "e.g. 'the left plate'.",
+                                                 callback=not_blank(
+                                                     "say what to ground, e.g. 'the left plate', "
+                                                     "or leave --query out")),
+             backend: str = typer.Option("classic", help="Detector backend (see DETECTORS).",
+                                         callback=one_of(_detector_names, "detector")),
              as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-             out_png: Optional[Path] = typer.Option(None, "--out", help="PNG with masks and labels."),
+             out_png: Optional[Path] = typer.Option(None, "--out",
+                                                    help="PNG with masks and labels.",
+                                                    callback=output_file(".png")),
              graph_png: Optional[Path] = typer.Option(None, "--graph",
-                                                      help="PNG of the SOSG (top-down map)."),
-             size: str = typer.Option("640x480", help="Wrist camera resolution WxH.")) -> None:
+                                                      help="PNG of the SOSG (top-down map).",
+                                                      callback=output_file(".png")),
+             size: str = typer.Option("640x480", help="Wrist camera resolution WxH.",
+                                      callback=_size_option())) -> None:
     """Scan the scene with the wrist camera and print the Semantic-Operational State Graph."""
     from unimanip.sim.perception_run import perceive_scene
     from unimanip.sim.scene import load_scene
@@ -269,17 +422,19 @@ def robots_list(as_json: bool = typer.Option(False, "--json", help="Print JSON."
 
 @app.command("demo")
 @user_errors
-def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Folder for the pictures."),
+def demo(out_dir: Path = typer.Option(Path("out/demo"), "--out", help="Folder for the pictures.",
+                                      callback=output_folder()),
          scene: str = typer.Option("vla12_put_orange_in_yellow_plate", help="Scene to run."),
-         seed: int = typer.Option(0, help="Randomisation seed.")) -> None:
+         seed: int = typer.Option(0, help="Randomisation seed (>= 0).",
+                                  callback=_seed_option())) -> None:
     """A scripted demo episode: a picture of the scene, then the oracle solving it, as a GIF."""
     from unimanip.sim.episode import run_oracle_episode
+    from unimanip.sim.scene import load_scene
 
+    load_scene(scene)  # an unknown scene stops before the folder is made
     out_dir.mkdir(parents=True, exist_ok=True)
     scenes_show(scene=scene, out_path=out_dir / "scene.png", seed=seed, robot=None, size="640x480")
     with out.status("running the scripted oracle..."):
-        from unimanip.sim.scene import load_scene
-
         result = run_oracle_episode(load_scene(scene), seed=seed, config=_config("320x240"),
                                     video_path=out_dir / "episode.gif")
     (out_dir / "result.json").write_text(json.dumps(result.to_dict(), indent=2))

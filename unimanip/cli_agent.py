@@ -11,7 +11,28 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from unimanip.cli import EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, _config, app, out, user_errors
+from unimanip.cli import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    EXIT_TASK_FAILED,
+    _brain_names,
+    _config,
+    _detector_names,
+    _robot_names,
+    _seed_option,
+    _size_option,
+    app,
+    at_least,
+    not_blank,
+    one_of,
+    out,
+    output_file,
+    output_folder,
+    project_check,
+    says_something,
+    user_errors,
+)
+from unimanip.errors import UniManipError
 
 DEFAULT_SCENE = "vla12_put_orange_in_yellow_plate"
 
@@ -29,12 +50,47 @@ def _norm(text: str) -> str:
     return " ".join(re.sub(r"[^a-z0-9 ]", " ", text.lower()).split())
 
 
-def scene_for(command: str, scene: Optional[str]):
+EMPTY_COMMAND = ("the command is empty: say what to do, e.g. 'put the orange in the "
+                 "yellow plate' (or leave COMMAND out and give --scene NAME to run that "
+                 "scene's own task)")
+NO_COMMAND = ("say what to do, e.g. unimanip run 'put the orange in the yellow plate', or "
+              "give --scene NAME (without a command) to run that scene's own task")
+
+
+def _command_text(value: Optional[str]) -> Optional[str]:
+    """The COMMAND callback: absent is allowed (the scene's own task, with --scene), but
+    an empty, blank or punctuation-only command is never a task."""
+    if value is not None and not says_something(value):
+        raise typer.BadParameter(f"got {value!r}; {EMPTY_COMMAND}")
+    return value
+
+
+def _variant(value: str) -> None:
+    from unimanip.agent.config import AgentConfig
+
+    AgentConfig.for_variant(value)
+
+
+def _faults(value: str) -> None:
+    from unimanip.sim.faults import parse_faults
+
+    if not says_something(value):
+        raise UniManipError(f"got {value!r}; name the faults (e.g. grasp_slip, comma-"
+                            "separated) or leave the option out")
+    parse_faults(value)
+
+
+def scene_for(command: Optional[str], scene: Optional[str]):
     """The scene to run in: the given one, else the named scene whose task is this
-    command, else the default scene."""
+    command, else the default scene. No command means the given scene's own task; an
+    empty one is never a task (the episode would take it for the scene's)."""
+    if command is not None and not says_something(command):
+        raise UniManipError(EMPTY_COMMAND)
+    if command is None and scene is None:
+        raise UniManipError(NO_COMMAND)
     from unimanip.sim.scene import load_scene, named_scenes
 
-    if scene:
+    if scene is not None:
         return load_scene(scene)
     for name, sc in sorted(named_scenes().items()):
         if _norm(sc.command) == _norm(command):
@@ -85,32 +141,51 @@ class _Progress:
 
 @app.command("run")
 @user_errors
-def run(command: str = typer.Argument(..., help="What to do, e.g. 'put the orange in the "
-                                      "yellow plate'."),
+def run(command: Optional[str] = typer.Argument(
+            None, help="What to do, e.g. 'put the orange in the yellow plate'. Leave it out "
+            "(with --scene) to run that scene's own task.", metavar="COMMAND",
+            callback=_command_text),
         scene: Optional[str] = typer.Option(None, help="Named scene or .yaml file (default: the "
                                             "scene whose task is COMMAND, else "
-                                            f"{DEFAULT_SCENE})."),
-        robot: Optional[str] = typer.Option(None, help="Robot (a1, rm65, or a plugin)."),
-        seed: int = typer.Option(0, help="Randomisation seed."),
-        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf."),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL."),
+                                            f"{DEFAULT_SCENE}).",
+                                            callback=not_blank("give a named scene (unimanip "
+                                                               "scenes list) or a .yaml file")),
+        robot: Optional[str] = typer.Option(None, help="Robot (a1, rm65, or a plugin).",
+                                            callback=one_of(_robot_names, "robot")),
+        seed: int = typer.Option(0, help="Randomisation seed (>= 0).", callback=_seed_option()),
+        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf.",
+                                  callback=one_of(_brain_names, "brain")),
+        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
+                                                callback=not_blank(
+                                                    "give the server's base URL, e.g. "
+                                                    "http://localhost:8000/v1")),
         brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model "
-                                                  "path."),
+                                                  "path.",
+                                                  callback=not_blank("give a model name or "
+                                                                     "path")),
         perception: str = typer.Option("classic", help="Detector backend (oracle = simulator "
-                                       "ground truth, evaluation only)."),
-        variant: str = typer.Option("V3", help="V1 (RIK), V2 (RIK+CFP), V3 (RIK+CFP+FDR)."),
+                                       "ground truth, evaluation only).",
+                                       callback=one_of(_detector_names, "detector")),
+        variant: str = typer.Option("V3", help="V1 (RIK), V2 (RIK+CFP), V3 (RIK+CFP+FDR).",
+                                    callback=project_check(_variant)),
         fault: Optional[str] = typer.Option(None, help="Inject faults: grasp_slip, "
                                             "target_displaced, depth_noise_burst, "
                                             "perception_miss, tight_clearance "
-                                            "(comma-separated)."),
+                                            "(comma-separated).",
+                                            callback=project_check(_faults)),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
         out_dir: Optional[Path] = typer.Option(None, "--out", help="Episode folder (default "
-                                               "out/run)."),
-        size: str = typer.Option("640x480", help="Wrist camera resolution WxH."),
+                                               "out/run).", callback=output_folder()),
+        size: str = typer.Option("640x480", help="Wrist camera resolution WxH.",
+                                 callback=_size_option()),
         video: bool = typer.Option(True, help="Record the episode GIF."),
-        memory_dir: Optional[Path] = typer.Option(None, help="Experience memory folder."),
+        memory_dir: Optional[Path] = typer.Option(None, help="Experience memory folder.",
+                                                  callback=output_folder()),
         memory: bool = typer.Option(True, help="Use the long-term experience memory.")) -> None:
-    """One episode: perceive, plan, act, verify, reflect, in the simulator; judged by physics."""
+    """One episode: perceive, plan, act, verify, reflect, in the simulator; judged by physics.
+
+    Without COMMAND, --scene names the task: the scene's own (a chain scene's whole chain).
+    """
     from unimanip.agent.config import AgentConfig
     from unimanip.sim.agent_episode import run_agent_episode
 
@@ -127,10 +202,11 @@ def run(command: str = typer.Argument(..., help="What to do, e.g. 'put the orang
 
         sim_cfg = sim_cfg.model_copy(update={"faults": parse_faults(fault)})
     folder = out_dir or Path("out/run")
-    judged = _norm(command) == _norm(sc.command)
+    # No command: the scene's own task (None tells the episode so: a chain runs as a chain).
+    judged = command is None or _norm(command) == _norm(sc.command)
     if not as_json:
-        out.print(f"[bold]{command}[/] in scene [bold]{sc.name}[/] (seed {seed}, variant "
-                  f"{acfg.variant}, brain {brain}, perception {perception}"
+        out.print(f"[bold]{command or sc.command}[/] in scene [bold]{sc.name}[/] (seed {seed}, "
+                  f"variant {acfg.variant}, brain {brain}, perception {perception}"
                   + (f", fault {fault}" if fault else "") + ")", highlight=False)
     ep = run_agent_episode(sc, command=command, seed=seed, robot=robot, brain=brain,
                            brain_kwargs=brain_kwargs, perception=perception, variant=variant,
@@ -165,7 +241,8 @@ def run(command: str = typer.Argument(..., help="What to do, e.g. 'put the orang
 
 @app.command("graph")
 @user_errors
-def graph(out_png: Path = typer.Option(Path("out/alg.png"), "--out", help="PNG to write."),
+def graph(out_png: Path = typer.Option(Path("out/alg.png"), "--out", help="PNG to write.",
+                                       callback=output_file(".png")),
           mermaid: bool = typer.Option(False, help="Print the mermaid text instead.")) -> None:
     """The Agent Logic Graph's topology: five nodes and their (conditional) edges."""
     from unimanip.agent.render import alg_mermaid, render_alg
@@ -183,7 +260,8 @@ def graph(out_png: Path = typer.Option(Path("out/alg.png"), "--out", help="PNG t
 @tools_app.command("list")
 @user_errors
 def tools_list(as_json: bool = typer.Option(False, "--json", help="Print JSON (with schemas)."),
-               robot: str = typer.Option("a1", help="Which robot's toolset to mark.")) -> None:
+               robot: str = typer.Option("a1", help="Which robot's toolset to mark.",
+                                         callback=one_of(_robot_names, "robot"))) -> None:
     """Tools from the ``unimanip.tools`` entry points, with their argument schemas."""
     from unimanip.errors import PluginError
     from unimanip.tools.registry import TOOLS, get_tool
@@ -227,8 +305,11 @@ def brains_list() -> None:
 
 @memory_app.command("list")
 @user_errors
-def memory_list(limit: int = typer.Option(20, help="How many, newest first."),
-                memory_dir: Optional[Path] = typer.Option(None, help="Memory folder."),
+def memory_list(limit: int = typer.Option(20, help="How many, newest first (>= 0).",
+                                          callback=at_least(0, "the number of entries")),
+                memory_dir: Optional[Path] = typer.Option(None, help="Memory folder (must "
+                                                          "exist).", exists=True,
+                                                          file_okay=False),
                 as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
     """The stored reflections: task, op, diagnosis, repair, outcome."""
     from unimanip.memory.experience import ExperienceStore
@@ -248,7 +329,9 @@ def memory_list(limit: int = typer.Option(20, help="How many, newest first."),
 
 @memory_app.command("clear")
 @user_errors
-def memory_clear(memory_dir: Optional[Path] = typer.Option(None, help="Memory folder."),
+def memory_clear(memory_dir: Optional[Path] = typer.Option(None, help="Memory folder (must "
+                                                           "exist).", exists=True,
+                                                           file_okay=False),
                  yes: bool = typer.Option(False, "--yes", help="Do not ask.")) -> None:
     """Delete every stored reflection."""
     from unimanip.memory.experience import ExperienceStore

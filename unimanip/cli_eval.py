@@ -23,10 +23,20 @@ from unimanip.cli import (
     EXIT_BAD_INPUT,
     EXIT_OK,
     EXIT_TASK_FAILED,
+    _brain_names,
+    _detector_names,
     _image_size,
+    _seed_option,
+    _size_option,
     app,
+    at_least,
     err,
+    not_blank,
+    one_of,
     out,
+    output_folder,
+    project_check,
+    says_something,
     user_errors,
 )
 from unimanip.errors import UniManipError
@@ -40,43 +50,104 @@ def _default_workers() -> int:
     return max(1, (os.cpu_count() or 2) - 1)
 
 
+def _agents() -> tuple[str, ...]:
+    from unimanip.sim.evaluation import AGENTS
+
+    return AGENTS
+
+
+def _variants() -> tuple[str, ...]:
+    from unimanip.sim.evaluation import VARIANTS
+
+    return VARIANTS
+
+
+def _names_in(names, kind: str, upper: bool = False):
+    """A comma list each of whose items is one of ``names()``."""
+
+    def validate(text: str) -> None:
+        allowed = names()
+        items = [t.upper() if upper else t for t in _list(text)]
+        if not items:
+            raise UniManipError(f"got {text!r}; give one or more {kind}s (comma-separated): "
+                                f"{', '.join(allowed)}, or leave the option out")
+        for item in items:
+            if item not in allowed:
+                raise UniManipError(f"unknown {kind} {item!r}; choose {', '.join(allowed)} "
+                                    "(a comma list)")
+
+    return project_check(validate)
+
+
+def _suites(text: str) -> None:
+    from unimanip.sim import evaluation
+
+    evaluation.expand_suites(text)
+
+
+def _eval_faults(text: str) -> None:
+    if text in ("standard", "none"):
+        return
+    if not says_something(text):
+        raise UniManipError(f"got {text!r}; give standard, none or fault kinds (e.g. "
+                            "grasp_slip)")
+    from unimanip.sim.faults import parse_faults
+
+    parse_faults(text)
+
+
 @app.command("eval")
 @user_errors
 def eval_cmd(
         suite: str = typer.Option("vla", help="vla (Table I), clutter (Table III), long-horizon "
                                   "(Table VI), all (those three); cliport, cap, vima, calvin "
                                   "(rebuilt public benchmarks) or external (those four); or a "
-                                  "comma list."),
-        trials: int = typer.Option(10, help="Trials per task (seeds SEED .. SEED+N-1)."),
+                                  "comma list.", callback=project_check(_suites)),
+        trials: int = typer.Option(10, help="Trials per task (seeds SEED .. SEED+N-1; >= 1).",
+                                   callback=at_least(1, "the number of trials per task")),
         variant: Optional[str] = typer.Option(None, help="V1, V2, V3 or a comma list (default: V3; "
-                                              "V1,V2,V3 for long-horizon)."),
-        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf."),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL."),
-        brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model path."),
+                                              "V1,V2,V3 for long-horizon).",
+                                              callback=_names_in(_variants, "variant", upper=True)),
+        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf.",
+                                  callback=one_of(_brain_names, "brain")),
+        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
+                                                callback=not_blank(
+                                                    "give the server's base URL, e.g. "
+                                                    "http://localhost:8000/v1")),
+        brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model path.",
+                                                  callback=not_blank("give a model name or "
+                                                                     "path")),
         perception: str = typer.Option("classic", help="Detector backend (oracle = simulator "
-                                       "ground truth, evaluation upper bound only)."),
+                                       "ground truth, evaluation upper bound only).",
+                                       callback=one_of(_detector_names, "detector")),
         agent: Optional[str] = typer.Option(None, help="unimanip, oracle (scripted, ground truth: "
                                             "the upper bound), open-loop (no verification: the "
                                             "lower bound of recovery), or a comma list (default: "
                                             "unimanip; unimanip,oracle for the external suites, "
-                                            "whose tables show the two side by side)."),
-        workers: int = typer.Option(_default_workers(), help="Parallel episode processes."),
-        seed: int = typer.Option(0, help="First seed."),
+                                            "whose tables show the two side by side).",
+                                            callback=_names_in(_agents, "agent")),
+        workers: int = typer.Option(_default_workers(), help="Parallel episode processes (>= 1).",
+                                    callback=at_least(1, "the number of workers")),
+        seed: int = typer.Option(0, help="First seed (>= 0).", callback=_seed_option()),
         out_dir: Path = typer.Option(Path("out/eval"), "--out", help="Results folder (resumes "
-                                     "from its results.jsonl)."),
+                                     "from its results.jsonl).", callback=output_folder()),
         as_json: bool = typer.Option(False, "--json", help="Print one summary JSON object."),
-        size: str = typer.Option("320x240", help="Wrist camera resolution WxH."),
+        size: str = typer.Option("320x240", help="Wrist camera resolution WxH.",
+                                 callback=_size_option()),
         task: Optional[str] = typer.Option(None, help="Only these scenes (comma list of names or "
-                                           "prefixes, e.g. vla01,vla12)."),
+                                           "prefixes, e.g. vla01,vla12).",
+                                           callback=not_blank("give scene names or prefixes, "
+                                                              "e.g. vla01,vla12")),
         faults: str = typer.Option("standard", help="standard (the seeded fault mix), none, or "
-                                   "faults for every episode (e.g. grasp_slip)."),
+                                   "faults for every episode (e.g. grasp_slip).",
+                                   callback=project_check(_eval_faults)),
         perturb: bool = typer.Option(True, "--perturb/--no-perturb", help="The standard "
                                      "perturbations: 5 mm wrist-camera calibration error, "
                                      "+-20 % friction spread."),
         memory: bool = typer.Option(False, help="Use the experience memory across episodes "
                                     "(trials become dependent; runs with one worker)."),
         memory_dir: Optional[Path] = typer.Option(None, help="Experience memory folder (default "
-                                                  "OUT/memory)."),
+                                                  "OUT/memory).", callback=output_folder()),
         episode_dirs: bool = typer.Option(False, help="Keep each episode's folder (trace, "
                                           "pictures) under OUT/episodes."),
         video: bool = typer.Option(False, help="With --episode-dirs: record each episode's GIF."),

@@ -13,13 +13,16 @@ times) and finally fails the run with no motion. Brains are registered in the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Optional, Protocol, runtime_checkable
 
 import numpy as np
 
 from unimanip.agent.ops import Op, Plan, Reflection, Verdict
 from unimanip.errors import UniManipError
 from unimanip.memory.sosg import SOSG
+
+if TYPE_CHECKING:  # the skills import this module (ToolSpec): no import at run time
+    from unimanip.tools.skills.limits import RobotLimits
 
 
 class BrainError(UniManipError):
@@ -61,6 +64,11 @@ class PlanRequest:
     """Why the previous answer was refused (validation error), or why we replan."""
     gripper_max_width_m: float = 0.06
     """The robot's largest finger opening: wider objects cannot be grasped."""
+    robot_limits: Optional["RobotLimits"] = None
+    """The robot's limits the skills compile with
+    (:class:`unimanip.tools.skills.limits.RobotLimits`); None: the A1's. A brain that
+    builds skill ops itself (the ``rule`` brain) passes them on; skill calls in a plan
+    are expanded by the agent with them anyway."""
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """The ``rule`` brain: the embedded, offline, deterministic default.
 
-- **plan**: the command grammar (:mod:`unimanip.agent.brains.grammar`) gives clauses;
+- **plan**: the command language (:mod:`unimanip.agent.language`) gives typed steps;
   each noun phrase is grounded on the SOSG (:func:`unimanip.perception.grounding.ground`);
   a ``place`` clause becomes ``move_to(X, grasp)`` then ``move_to(Y, release, relation)``,
   each with its expected post-condition. A phrase that matches nothing, an ambiguous
@@ -24,10 +24,24 @@ from typing import Optional
 import numpy as np
 
 from unimanip.agent.brains.base import PlanRequest, ReflectRequest, VerifyRequest
-from unimanip.agent.brains.grammar import CommandParseError, parse_command
+from unimanip.agent.language.compiler import Refusal, compile_command
+from unimanip.agent.language.parser import LanguageError, parse
 from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Plan, Reflection, Verdict
 from unimanip.memory.sosg import SOSG, Node, Role
-from unimanip.perception.grounding import ground
+from unimanip.tools.skills.drawer import DRAWER_PLAY_M, DRAWER_STROKE_M, drawer_ops  # noqa: F401
+from unimanip.tools.skills.insert import insert_ops as _insert_ops  # noqa: F401
+from unimanip.tools.skills.limits import RobotLimits
+from unimanip.tools.skills.ops import carry_op as _carry_op  # noqa: F401
+from unimanip.tools.skills.ops import extra_args as _extra
+from unimanip.tools.skills.ops import grasp_op, release_op  # noqa: F401
+from unimanip.tools.skills.ops import radial_rad as _radial  # noqa: F401
+from unimanip.tools.skills.ops import resolve_relation as _relation  # noqa: F401
+from unimanip.tools.skills.pour import (POUR_GRASP_HEADING_RAD, POUR_GRASP_RAISE_M,  # noqa: F401
+                                        POUR_HEADING_RAD, POUR_OFFSET_M, POUR_SPEED,
+                                        POUR_TILT_RAD, pour_lean_rad)
+from unimanip.tools.skills.pour import pour_grasp_op as _pour_grasp_op  # noqa: F401
+from unimanip.tools.skills.pour import pour_ops as _pour_ops  # noqa: F401
+from unimanip.tools.skills.press import PRESS_DEPTH_M, press_ops  # noqa: F401
 
 MOVED_M = 0.03
 """A re-observed object this far from where the plan assumed has moved, metres."""
@@ -48,54 +62,22 @@ class RuleBrain:
     # -- plan ----------------------------------------------------------------------------
 
     def plan(self, request: PlanRequest) -> Plan:
+        """The command language (:mod:`unimanip.agent.language`): the text to a typed
+        command, then its references resolved on the SOSG and compiled into skill ops
+        with the robot's limits. Anything it cannot read or resolve is a refusal that
+        says why; an ambiguous reference is never guessed."""
         try:
-            clauses = parse_command(request.command)
-        except CommandParseError as exc:
+            cmd = parse(request.command)
+        except LanguageError as exc:
             return Plan(refusal=str(exc))
-        sosg = request.sosg
-        ops: list[Op] = []
-        missing: list[str] = []
-        problems: list[str] = []
-        held: Optional[str] = None
-        work = []
-        for c in clauses:
-            many = _plural_targets(c.target, sosg) if c.kind in ("place", "insert") else None
-            work += [(c, n) for n in many] if many else [(c, None)]
-        for c, x in work:
-            if x is None:
-                x = _ground(c.target, sosg, missing, problems)
-            y = _ground(c.reference, sosg, missing, problems) if c.reference else None
-            if x is None or (c.reference and y is None):
-                continue
-            if y is not None and x.id == y.id:
-                problems.append(f"'{c.target}' and '{c.reference}' are the same object ({x.id})")
-                continue
-            if c.kind in ("press", "open", "close"):
-                ops += _operate_ops(c, x)
-                held = None
-                continue
-            if held != x.id:
-                if x.kinematic.aperture_m > request.gripper_max_width_m:
-                    problems.append(
-                        f"'{c.target}' ({x.id}) is {x.kinematic.aperture_m * 100:.0f} cm across; "
-                        f"the gripper opens to {request.gripper_max_width_m * 100:.0f} cm")
-                    continue
-                ops.append(_pour_grasp_op(x) if c.kind == "pour" else
-                           grasp_op(x, why=f"pick up {c.target}"))
-            held = x.id
-            if c.kind == "place":
-                rel = _relation(c.relation, y)
-                ops.append(release_op(x, y, rel, why=f"put {c.target} {rel} {c.reference}"))
-                held = None
-            elif c.kind in ("insert", "pour"):
-                ops += _insert_ops(x, y) if c.kind == "insert" else _pour_ops(x, y)
-                held = None if c.kind == "insert" else x.id
-        if missing or problems:
-            return Plan(refusal="; ".join(problems + [f"nothing matches '{m}'" for m in missing
-                                                      if not any(m in p for p in problems)]),
-                        missing=missing)
-        return Plan(ops=ops, rationale=f"{len(clauses)} clause(s): "
-                    + "; ".join(c.text for c in clauses))
+        try:
+            out = compile_command(cmd, request.sosg, request.gripper_max_width_m,
+                                  request.robot_limits)
+        except Refusal as exc:
+            return Plan(refusal=str(exc), missing=exc.missing)
+        steps = "; ".join(f"{s.action.value} {s.objects.text or s.objects.phrase}" for s in cmd.steps)
+        return Plan(ops=out.ops, rationale="; ".join([f"{len(cmd.steps)} step(s): {steps}",
+                                                      *cmd.notes, *out.notes]))
 
     # -- verify --------------------------------------------------------------------------
 
@@ -180,189 +162,22 @@ class RuleBrain:
 
 
 # --------------------------------------------------------------------------- ops
+# The op builders are the skill library's (unimanip.tools.skills), shared with every
+# brain; their old names stay importable from here. A builder's ``limits`` is the
+# robot's (RobotLimits.from_spec of its spec); left out, the A1's, as before.
+
+POUR_LEAN_RAD = pour_lean_rad(RobotLimits())
+"""The A1's pour lean, radians (0.5): see :meth:`RobotLimits.lean_for_tilt
+<unimanip.tools.skills.limits.RobotLimits.lean_for_tilt>` for any arm's."""
 
 
-def grasp_op(node: Node, why: str = "", **extra) -> Op:
-    return Op(tool="move_to", args={"node": node.id, "grasp": True, **extra},
-              expect=[Expect(kind=ExpectKind.HOLDING, subject=node.id)], why=why)
-
-
-def release_op(obj: Node, ref: Node, relation: str, why: str = "") -> Op:
-    return Op(tool="move_to", args={"node": ref.id, "release": True, "relation": relation},
-              expect=[Expect(kind=ExpectKind(relation), subject=obj.id, reference=ref.id),
-                      Expect(kind=ExpectKind.RELEASED)], why=why)
-
-
-def _carry_op(obj: Node, ref: Node) -> Op:
-    """Over ``ref`` with ``obj`` in hand (still held on arrival: a slip shows here)."""
-    return Op(tool="move_to", args={"node": ref.id},
-              expect=[Expect(kind=ExpectKind.HOLDING, subject=obj.id)], why=f"above {ref.id}")
-
-
-def _insert_ops(obj: Node, ref: Node) -> list[Op]:
-    """Insert: above the opening, straight down 8 cm, let go (the slot guides it in)."""
-    return [_carry_op(obj, ref),
-            Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -0.08], "gripper": "open"},
-               expect=[Expect(kind=ExpectKind.IN, subject=obj.id, reference=ref.id)],
-               why=f"lower {obj.id} into {ref.id} and let go")]
-
-
-POUR_TILT_RAD = math.radians(108)
-"""How far a vessel is tipped from upright to pour, radians: its axis 18 degrees below
-horizontal (the contents run out only past horizontal)."""
-POUR_LEAN_RAD = 0.5
-"""The vessel is grasped with the gripper leaning this far off straight down, turned
-about the fingers' closing axis (the tcp's y), radians. The tip about that same axis
-adds to it, so the wrist turns only ``POUR_TILT_RAD - POUR_LEAN_RAD`` (80 degrees) from
-straight down: the A1's wrist (J5 within +-95 degrees) tips a top-down gripper at most
-about 95 degrees one way, 10-65 the other. Tipping about the tcp's x instead would pour
-onto a finger."""
-POUR_GRASP_RAISE_M = 0.025
-"""The vessel is grasped this much higher than move_to's default for a tall object (the
-tcp 4.5 cm below its top), metres: 2 cm below the rim, so the mouth, which the tip
-swings about the tcp, stays over the receiver."""
-POUR_GRASP_HEADING_RAD = math.pi / 2
-"""Gripper heading at the grasp from the radial direction (base to object), radians:
-across it, where the wrist leans furthest (either way: move_to tries a half turn too)."""
-POUR_HEADING_RAD = -math.pi / 4
-"""Gripper heading over the receiver from the radial direction, radians: there the A1's
-wrist (in its usual J5 < 0 branch) tips the gripper furthest about its y axis."""
-POUR_OFFSET_M = 0.05
-"""The tcp is held this far from the receiver's centre along the gripper's x axis,
-metres: tipped, the vessel's mouth is 2 cm the other way from the tcp and the drops run
-on about 3 cm, towards the centre."""
-POUR_SPEED = 0.15
-"""Fraction of the joint speed limits for the tip and back: slow, so the contents run
-out over the rim instead of being flung."""
-
-
-def _radial(node: Node) -> float:
-    """Direction from the base's axis to ``node`` in the horizontal plane, radians."""
-    return math.atan2(float(node.position_m[1]), float(node.position_m[0]))
-
-
-def _pour_grasp_op(obj: Node) -> Op:
-    """Grasp a vessel to pour from: high, across its radial direction, leaning (see
-    :data:`POUR_LEAN_RAD`)."""
-    yaw = math.remainder(_radial(obj) + POUR_GRASP_HEADING_RAD, 2 * math.pi)
-    return grasp_op(obj, why=f"pick up {obj.id} near its rim, leaning, to pour it",
-                    yaw_rad=round(yaw, 4), lean_rad=-POUR_LEAN_RAD,
-                    lower_m=-POUR_GRASP_RAISE_M)
-
-
-def _pour_ops(obj: Node, ref: Node) -> list[Op]:
-    """Pour: over the receiver (upright gripper: the vessel leans by the grasp's lean), tip
-    it further about the gripper's y axis to ``POUR_TILT_RAD`` from upright, tip back.
-    Each step expects the vessel still held (what the robot can check; whether the
-    contents went in is not something it sees)."""
-    yaw = math.remainder(_radial(ref) + POUR_HEADING_RAD, 2 * math.pi)
-    off = POUR_OFFSET_M * np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    tip = round(POUR_TILT_RAD - POUR_LEAN_RAD, 4)
-    held = [Expect(kind=ExpectKind.HOLDING, subject=obj.id)]
-    carry = _carry_op(obj, ref)
-    carry.args.update(yaw_rad=round(yaw, 4), offset_m=[round(float(v), 4) for v in off])
-    return [carry,
-            Op(tool="operate", args={"frame": "ee", "r": [0.0, tip, 0.0], "speed": POUR_SPEED},
-               expect=held, why=f"tip {obj.id} over {ref.id} to pour"),
-            Op(tool="operate", args={"frame": "ee", "r": [0.0, -tip, 0.0], "speed": POUR_SPEED},
-               expect=[e.model_copy() for e in held], why=f"tip {obj.id} back upright")]
-
-
-PRESS_DEPTH_M = 0.014
-"""How far below a button's seen top the fingertips press, metres: a push button's
-travel is about a centimetre, and 4 mm more still reaches the end of it when the
-camera's calibration puts the top a few millimetres high (the cap stops at its
-housing; 9.5 mm missed 3 of 8 presses under a 5 mm hand-eye error)."""
-DRAWER_PLAY_M = 0.006
-"""Extra push when closing a drawer, metres (see _operate_ops)."""
-DRAWER_STROKE_M = 0.12
-"""How far a drawer's handle is pulled to open it (pushed to close it when perception
-did not measure how far it is out), metres."""
-
-
-def _operate_ops(c, node: Node) -> list[Op]:
-    """Press a button; open or close a drawer by its handle (the node's grasp pose)."""
+def _operate_ops(c, node: Node, limits: Optional[RobotLimits] = None) -> list[Op]:
+    """Press a button; open or close a drawer by its handle: the ``press`` / ``open`` /
+    ``close`` skills' ops. A node without a handle part still gets the pull along -x
+    with only its pose checked (the skills themselves refuse it)."""
     if c.kind == "press":
-        top = float(node.position_m[2] + node.kinematic.extents_m[2] / 2)
-        # move_to without grasp stops with the tcp 0.2 m up (or 0.1 m over the top); the
-        # closed fingers (one flat pad, 2.5 cm past the tcp) then go PRESS_DEPTH_M below
-        # the cap's top.
-        above = max(0.20, top + 0.10)
-        dz = round(above - (top - PRESS_DEPTH_M + 0.025), 3)
-        return [Op(tool="move_to", args={"node": node.id}, why=f"above {node.id}"),
-                Op(tool="operate", args={"gripper": "close"}, why="close the fingers into a pad"),
-                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, -dz]},
-                   why="press down"),
-                Op(tool="operate", args={"frame": "base", "t": [0.0, 0.0, dz]}, why="let it spring back")]
-    state = "open" if c.kind == "open" else "closed"
-    handle = next((p for p in node.parts if "handle" in p.name.lower()), None)
-    # Pull along the handle's opening direction when perception measured it (its grasp
-    # frame's y), else along -x: a cabinet facing the robot.
-    opening = np.array([-1.0, 0.0, 0.0]) if handle is None or handle.pose is None else \
-        np.asarray(handle.pose[:3, 1], dtype=float)
-    if c.kind == "open":
-        stroke = DRAWER_STROKE_M
-    elif handle is not None and handle.travel_m is not None:
-        # Push back as far as perception measured it out, and a little more for the
-        # bar's play between the force-limited pads; much more drives the hand into
-        # the cabinet's front.
-        stroke = -(handle.travel_m + DRAWER_PLAY_M)
-    else:
-        stroke = -DRAWER_STROKE_M
-    t = stroke * opening
-    expect = [Expect(kind=ExpectKind.PART_STATE, subject=node.id, part=handle.name, state=state)] \
-        if handle else [Expect(kind=ExpectKind.POSE_REACHED)]
-    return [Op(tool="move_to", args={"node": node.id, "grasp": True},
-               why=f"grasp the handle of {node.id}"),
-            Op(tool="operate", args={"frame": "base", "t": [round(float(v), 3) for v in t],
-                                     "gripper": "open"},
-               expect=expect, why=f"{c.kind} {node.id}")]
-
-
-def _extra(args: dict) -> dict:
-    return {k: v for k, v in args.items() if k not in ("node", "grasp", "release")}
-
-
-def _relation(word: str, ref: Node) -> str:
-    if word == "to":
-        return "in" if ref.role is Role.CONTAINER else "near"
-    if word == "in" and ref.role is not Role.CONTAINER:
-        return "on"
-    return word
-
-
-def _plural_targets(phrase: str, sosg: SOSG) -> Optional[list[Node]]:
-    """Every object a plural phrase names ("the apples", "all the red cubes"), or None
-    for a singular phrase (which must then name exactly one)."""
-    words = phrase.split()
-    plural = bool(words) and (words[0] == "all" or
-                              (words[-1].endswith("s") and not words[-1].endswith("ss")))
-    if not plural:
-        return None
-    singular = " ".join(w for w in words if w not in ("all", "of")).strip()
-    singular = re.sub(r"(ies)$", "y", singular)
-    singular = re.sub(r"(?<!s)s$", "", singular)
-    g = ground(singular, sosg)
-    if g.kind == "ambiguous":
-        return sorted(g.candidates, key=lambda n: -float(n.position_m[1]))
-    return [g.node] if g.found else None
-
-
-def _ground(phrase: str, sosg: SOSG, missing: list[str], problems: list[str]) -> Optional[Node]:
-    g = ground(phrase, sosg)
-    if not g.found and " of " in phrase:
-        # "the slot of the pink box", "the top of the cabinet": the part's owner.
-        owner = ground(phrase.split(" of ", 1)[1], sosg)
-        if owner.found:
-            return owner.node
-    if g.found:
-        return g.node
-    if g.kind == "not_found":
-        missing.append(phrase)
-        problems.append(f"'{phrase}': {g.message}")
-    else:
-        problems.append(f"'{phrase}' is {g.kind.replace('_', ' ')}: {g.message}")
-    return None
+        return press_ops(node, limits or RobotLimits())
+    return drawer_ops(node, c.kind)
 
 
 # --------------------------------------------------------------------------- reflection

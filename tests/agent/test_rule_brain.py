@@ -3,7 +3,7 @@
 import pytest
 
 from unimanip.agent.brains.base import PlanRequest, ReflectRequest
-from unimanip.agent.brains.grammar import CommandParseError, parse_command
+from unimanip.agent.language.parser import LanguageError, parse
 from unimanip.agent.brains.rule import RuleBrain
 from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Verdict
 
@@ -22,14 +22,20 @@ from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Verdict
      [("place", "the orange", "in", "the plate"), ("place", "the cube", "to", "the banana")]),
 ])
 def test_grammar_reads_the_command_families(text, expected):
-    got = [(c.kind, c.target, c.relation, c.reference) for c in parse_command(text)]
-    assert got == expected
+    assert _read(text) == expected
+
+
+def _read(text):
+    """(action, objects, relation, destination) of each step, as said."""
+    return [(s.action.value, s.objects.text, s.destination.relation if s.destination else None,
+             s.destination.ref.text if s.destination and s.destination.ref else None)
+            for s in parse(text).steps]
 
 
 @pytest.mark.parametrize("text", ["", "dance a jig", "put the orange", "orange plate"])
 def test_grammar_refuses_what_it_cannot_read(text):
-    with pytest.raises(CommandParseError, match="rule brain understands|empty"):
-        parse_command(text)
+    with pytest.raises(LanguageError, match="I understand|empty|where"):
+        parse(text)
 
 
 def _plan(command, sosg):
@@ -143,8 +149,7 @@ def test_a_moved_target_is_a_replan(scene_graph):
      [("pour", "the bottle", "in", "the bowl"), ("place", "the bottle", "on", "the plate")]),
 ])
 def test_grammar_reads_pour_commands_with_the_vessel_as_the_target(text, expected):
-    got = [(c.kind, c.target, c.relation, c.reference) for c in parse_command(text)]
-    assert got == expected
+    assert _read(text) == expected
 
 
 def test_pour_grasps_the_vessel_leaning_and_tips_it_about_the_closing_axis(scene_graph):

@@ -1,0 +1,622 @@
+"""Free-form text to the typed :class:`~unimanip.agent.language.ir.Command`.
+
+::
+
+    command  := clause ((", then" | "then" | "and then" | "after that" | "finally" | ";" |
+                         "." | "and" VERB | "," VERB) clause)*
+    clause   := VERB objects [destination] [", not" ref]      | objects destination (verbless:
+                                                                 "i'd like the banana in the bowl")
+              | VERB1 X "to" VERB2 Y                           (means and purpose: "pull the
+                                                                 handle to open the drawer")
+    objects  := ref ("," ref)* [("," | "and") ref]
+    ref      := [quantifier] phrase [("except" | "but" | "other than" | ...) ref]
+                [("with" | "of") "the same colour as" ref]
+    quantifier := the | a | an | any | all | every | each | both | the N | it | them | the same
+    destination := REL ref | [N cm] "to the" (left | right | top | bottom) "of" ref | REGION
+                 | "in the corner" (closest | farthest) "to" ref
+                 | "in the" (bowls | ...) "with matching colours" | "... with mismatched colours"
+
+Every content word must be placed: a verb that is neither listed (:data:`VERBS`) nor
+mapped by WordNet, a modifier the object vocabulary does not know ("the striped block"),
+or words left over, make :class:`LanguageError` name them. Referring phrases are read
+by :func:`unimanip.perception.query.parse_query` (colour, size, position, ordinals,
+relations), which the compiler resolves on the SOSG.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from dataclasses import replace
+from typing import Optional
+
+from unimanip.agent.language.ir import (Action, Command, Correspondence, Destination,
+                                        Quantifier, Ref, Step)
+from unimanip.agent.language.normalise import clean, correct_typos, strip_wrappers
+from unimanip.agent.language.verbs import (FORMS, PARTICLE_VERBS, VERBS, known_verb_words,
+                                           wordnet_action)
+from unimanip.errors import UniManipError
+from unimanip.perception.lexicon import Lexicon, default_lexicon, get_wordnet
+from unimanip.perception.query import QueryError, parse_query
+
+
+class LanguageError(UniManipError):
+    """The command cannot be read. ``kind``: ``empty``, ``unknown_verb``,
+    ``unknown_words``, ``unparsed`` or ``pronoun``; ``words``: the words at fault."""
+
+    def __init__(self, kind: str, message: str, words: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.kind = kind
+        self.words = tuple(words)
+
+
+REGIONS = ("top_left", "top_center", "top_right", "middle_left", "center", "middle_right",
+           "bottom_left", "bottom_center", "bottom_right")
+"""Workspace cells: top = far from the robot (+x), left = the robot's left (+y)."""
+
+_NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
+            "nine": 9, "ten": 10}
+_PRONOUNS = {"it", "them", "that", "this", "those", "these", "that one", "this one", "it all"}
+_FUNCTION = {"the", "a", "an", "and", "or", "of", "to", "in", "on", "at", "by", "with", "from",
+             "into", "onto", "it", "them", "that", "this", "these", "those", "is", "are", "was",
+             "were", "be", "all", "every", "each", "both", "any", "some", "one", "ones", "then",
+             "after", "finally", "first", "next", "not", "but", "except", "other", "than",
+             "same", "as", "like", "its", "their", "which", "who", "up", "down", "back", "off",
+             "out", "over", "under", "top", "bottom", "side", "corner", "middle", "center",
+             "left", "right", "front", "behind", "near", "beside", "next", "close", "closest",
+             "nearest", "farthest", "furthest", "far", "cm", "mm", "m", "color", "colors",
+             "matching", "mismatched", "different", "located", "previously", "everything",
+             "object", "objects", "thing", "things", "item", "items", "table", "edge",
+             "north", "south", "east", "west", "big", "small", "large", "little", "biggest",
+             "smallest", "largest", "second", "third", "fourth", "fifth", "last", "please",
+             "apart", "excluding", "besides", "inside", "there", "where", "was", "lights",
+             "light", "lamp", "led", "handle", "door", "texture", "shade", "row", "half"}
+
+_SEPARATOR_WORDS = r"(?:and then|and after that|after that|afterwards|afterward|then|finally|" \
+                   r"and finally|lastly|next(?=\s*,))"
+
+
+def _verb_alternation() -> str:
+    forms = sorted(VERBS, key=len, reverse=True)
+    return "|".join(re.escape(f) for f in forms)
+
+
+_VERB_ALT = _verb_alternation()
+_SPLIT = re.compile(
+    r"\s*(?:,\s*)?\b%s\b\s*,?\s*|\s*[;.:]\s*|\s*,\s*(?=(?:%s)\b)|\s+and\s+(?=(?:%s)\b)"
+    % (_SEPARATOR_WORDS, _VERB_ALT, _VERB_ALT))
+
+# Destination relations, longest first; group "n"/"u" a distance, "d" a direction.
+_DIST = r"(?:(?P<n>\d+(?:\.\d+)?)\s*(?P<u>cm|mm|m)\s+)?"
+_REL_WORDS: list[tuple[str, str]] = [
+    (_DIST + r"(?:to|on)\s+the\s+(?P<d>left|right|top|bottom)\s+(?:side\s+)?of", "dir"),
+    (_DIST + r"(?P<d>left|right)\s+of", "dir"),
+    (_DIST + r"in\s+front\s+of", "in_front_of"),
+    (_DIST + r"behind", "behind"),
+    (r"next\s+to|beside|close\s+to|near(?:\s+to)?|by", "near"),
+    (r"on\s+top\s+of|onto|on\s+to|on", "on"),
+    (r"into|inside\s+of|inside|in\s+to|in|within", "in"),
+    (r"to|towards|toward", "to"),
+    (r"at", "at"),
+]
+_REL_RES = [(re.compile(r"\s+(?:%s)\s+" % p), kind) for p, kind in _REL_WORDS]
+
+_REGION_RE = re.compile(
+    r"^(?:the\s+)?(?:(?P<v>top|upper|far|back|bottom|lower|near|front|middle|center)\s*)?"
+    r"(?:(?P<h>left|right|middle|center)\s*)?(?:hand\s+)?"
+    r"(?P<k>corner|side|edge|part|half|area|middle|center)"
+    r"(?:\s+of\s+the\s+(?:table|workspace|board|mat))?$")
+_CORNER_BY_RE = re.compile(r"^(?:the\s+)?corner\s+(?P<o>closest|nearest|farthest|furthest)\s+"
+                           r"(?:to|from)\s+(?P<ref>.+)$")
+_MATCH_RE = re.compile(
+    r"\s+(?:with|of|that\s+have|that\s+has|having)\s+(?:the\s+|a\s+)?"
+    r"(?P<k>matching|the\s+same|same|corresponding|mismatched|different|non-matching)\s+"
+    r"colou?rs?$|^(?:the\s+)?(?P<k2>matching|corresponding|same-colou?red)\s+")
+_SAME_AS_RE = re.compile(r"\s+(?:with|of|in|that\s+(?:has|have|are|is))\s+the\s+same\s+"
+                         r"(?:colou?r|texture|shade)\s+(?:as|like)\s+(?P<ref>.+)$")
+_EXCEPT_RE = re.compile(r"\s*,?\s+(?:except(?:\s+for)?|but\s+not|but|other\s+than|apart\s+from|"
+                        r"excluding|besides|save\s+for|and\s+not|not)\s+")
+
+
+class _Vocabulary:
+    """Words the typo corrector may correct to, built once per lexicon."""
+
+    _lock = threading.Lock()
+    _cache: dict[int, set[str]] = {}
+
+    @classmethod
+    def of(cls, lex: Lexicon) -> set[str]:
+        with cls._lock:
+            v = cls._cache.get(id(lex))
+            if v is None:
+                v = set(_FUNCTION) | known_verb_words()
+                for form in lex.surface_forms:
+                    v |= set(form.split())
+                v |= set(lex.colour_names) | {w for a in lex.colour_aliases for w in a.split()}
+                v |= {"gray", "grey", "cyan", "purple", "violet", "container", "containers",
+                      "fruit", "fruits", "vegetable", "vegetables", "dish", "dishes"}
+                cls._cache[id(lex)] = v
+            return v
+
+
+def _dictionary_word(w: str) -> bool:
+    """Whether WordNet knows ``w`` as a noun or a verb (a real word, not a typo)."""
+    for pos in ("noun", "verb"):
+        wn = get_wordnet(pos)
+        if wn is not None and wn.lemmas(w):
+            return True
+    return False
+
+
+def parse(text: str, lexicon: Optional[Lexicon] = None) -> Command:
+    """The :class:`Command` of ``text``; :class:`LanguageError` says what could not be
+    read (and, for an unknown verb, the forms understood)."""
+    lex = lexicon or default_lexicon()
+    raw = str(text)
+    t = clean(raw)
+    if not re.search(r"[a-z0-9]", t):
+        raise LanguageError("empty", "the command is empty: say what to do, e.g. 'put the "
+                                     "orange in the plate'")
+    notes: list[str] = []
+    if ":" in t:  # "prepare breakfast: put ..." -- a title is not an action
+        title, rest = t.split(":", 1)
+        if rest.strip() and _verb_at(title.strip().split()) is None:
+            t = rest.strip()
+    t, dropped = strip_wrappers(t)
+    if dropped:
+        notes.append("politeness and framing left out: " + ", ".join(repr(d) for d in dropped))
+    words = t.split()
+    vocab = _Vocabulary.of(lex)
+    words, typo_notes = correct_typos(words, vocab, known=[w for w in words if _dictionary_word(w)])
+    notes += typo_notes
+    t = _rewrite(" ".join(words))
+    if not re.search(r"[a-z0-9]", t):
+        raise LanguageError("empty", f"{raw.strip()!r} asks for nothing: say what to do, e.g. "
+                                     "'put the orange in the plate'")
+    parts = [p.strip(" ,") for p in _SPLIT.split(t) if p and p.strip(" ,")]
+    steps: list[Step] = []
+    for part in parts:
+        steps += _clause(part, steps, lex)
+    return Command(tuple(steps), raw, tuple(notes))
+
+
+def _rewrite(t: str) -> str:
+    """Fixed phrasings into the grammar's forms."""
+    t = re.sub(r"\bat\s+its\s+(north|south|east|west)\b", r"\1 of it", t)
+    # The plan is made from the scene as first seen, so "previously" is what it reads.
+    t = re.sub(r"\bpreviously\b|\boriginally\b|\binitially\b|\bat first\b", " ", t)
+    t = re.sub(r"\bthat\s+(?:is|are|was|were)\s+located\b|\blocated\b", " ", t)
+    t = re.sub(r"\bone\s+by\s+one\b|\bone\s+at\s+a\s+time\b", " ", t)
+    # "put the blocks on top of each other", "pile the cubes into a tower": a stack.
+    t = re.sub(r"^(?:put|place|set|stack|pile|arrange)\s+(.+?)\s+(?:on\s+top\s+of|on|onto)\s+"
+               r"(?:each\s+other|one\s+another)$", r"stack \1", t)
+    t = re.sub(r"^(?:put|place|set|stack|pile|arrange)\s+(.+?)\s+(?:into|in)\s+(?:a|one)\s+"
+               r"(?:tower|stack|pile)$", r"stack \1", t)
+    t = re.sub(r"^take\s+(.+?)\s+apart$", r"unstack \1", t)
+    # "... in the bowls that match their colours" = "with matching colours".
+    t = re.sub(r"\s+(?:that|which)\s+match(?:es)?\s+(?:their|its|the)\s+colou?rs?\b|"
+               r"\s+matching\s+(?:their|its)\s+colou?rs?\b|\s+of\s+(?:their|its)\s+(?:own\s+)?"
+               r"colou?rs?\b", " with matching colors", t)
+    return " ".join(t.split())
+
+
+# --------------------------------------------------------------------------- clauses
+
+
+def _verb_at(words: list[str]) -> Optional[tuple[str, int]]:
+    """The listed verb form the words start with (longest), and its length in words."""
+    for n in (5, 4, 3, 2, 1):
+        form = " ".join(words[:n])
+        if len(words) >= n and form in VERBS:
+            return form, n
+    return None
+
+
+def _clause(text: str, before: list[Step], lex: Lexicon) -> list[Step]:
+    words = text.split()
+    if len(words) >= 3 and (words[0], words[-1]) in PARTICLE_VERBS and _verb_at(words) is None:
+        # "turn the light off": the particle after the object.
+        return _frame(PARTICLE_VERBS[(words[0], words[-1])], f"{words[0]} {words[-1]}",
+                      " ".join(words[1:-1]), before, lex, text)
+    hit = _verb_at(words)
+    note = ""
+    if hit is None and words:
+        reading = wordnet_action(words[0])
+        if reading is not None:
+            hit = (words[0], 1)
+            note = reading.note
+            action = reading.action
+    if hit is None:
+        if before and before[-1].verb:
+            # "..., then the apple in the bowl": the previous verb carries over.
+            prev = before[-1]
+            try:
+                return _frame(prev.action, prev.verb, text, before, lex, text)
+            except LanguageError:
+                pass
+        split = _destination_split(text, lex)
+        if split is not None:  # "the banana in the blue bowl" (after "i'd like")
+            return _frame(Action.PLACE, "put", text, before, lex, text)
+        first = words[0] if words else text
+        raise LanguageError("unknown_verb", f"cannot read {text!r}: {first!r} is not an action "
+                            f"I know; I understand {'; '.join(FORMS)}. Rephrase, or use a "
+                            "model brain (--brain openai|hf)", (first,))
+    verb, n = hit
+    if not note:
+        action = VERBS[verb]
+    rest = " ".join(words[n:])
+    # Means and purpose: "pull the handle to open the drawer", "press the button to turn
+    # on the light": the purpose says what the means is for.
+    m = re.search(r"\s+(?:in\s+order\s+)?to\s+(?=(?:%s)\b)" % _VERB_ALT, " " + rest)
+    if m:
+        means_rest, purpose = (" " + rest)[:m.start()].strip(), (" " + rest)[m.end():].strip()
+        p_hit = _verb_at(purpose.split())
+        if p_hit is not None and VERBS[p_hit[0]] in (Action.OPEN, Action.CLOSE, Action.TURN_ON,
+                                                     Action.TURN_OFF, Action.PRESS):
+            p_action = VERBS[p_hit[0]]
+            p_rest = " ".join(purpose.split()[p_hit[1]:])
+            if p_action in (Action.OPEN, Action.CLOSE):
+                # The handle is the drawer's: the purpose names what to operate.
+                return _frame(p_action, p_hit[0], p_rest, before, lex, text)
+            if action in (Action.PRESS, Action.PUSH):
+                steps = _frame(Action.PRESS, verb, means_rest, before, lex, text)
+                return [replace(s, verb_note=f"to {p_action.value.replace('_', ' ')} "
+                                              f"{p_rest}") for s in steps]
+            return _frame(p_action, p_hit[0], p_rest, before, lex, text)
+    steps = _frame(action, verb, rest, before, lex, text)
+    return [replace(s, verb_note=note) for s in steps] if note else steps
+
+
+def _particle(action: Action, verb: str, rest: str) -> tuple[Action, str]:
+    """A particle after the object: "turn the light on", "put it back", "pick it up"."""
+    words = rest.split()
+    head = verb.split()[0]
+    if words and (head, words[-1]) in PARTICLE_VERBS:
+        return PARTICLE_VERBS[(head, words[-1])], " ".join(words[:-1])
+    m = re.match(r"^(.+?)\s+back(?:\s+(?:where|to where)\s+(?:it|they)\s+(?:was|were|came from)"
+                 r"|\s+in\s+(?:its|their)\s+(?:place|places|spot|spots))?$", rest)
+    if m and head in ("put", "set", "place", "move", "bring"):
+        return Action.PUT_BACK, m.group(1)
+    return action, rest
+
+
+def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexicon,
+           text: str) -> list[Step]:
+    action, rest = _particle(action, verb, rest)
+    rest, trailing_not = _trailing_exclusion(rest, lex)
+    if action in (Action.PLACE, Action.INSERT, Action.POUR, Action.STACK) or \
+            (action in (Action.PUSH, Action.PULL) and _destination_split(rest, lex)):
+        splits = [_pour_split(rest, lex)] if action is Action.POUR else \
+            _destination_splits(rest, lex)
+        splits = [sp for sp in splits if sp is not None]
+        split = splits[0] if splits else None
+        if split is None:
+            if action is Action.STACK:
+                return [Step(Action.STACK, _with_exclusion(_one_set(_refs(rest, lex), rest),
+                                                           trailing_not), None, text, verb)]
+            if action is Action.PLACE and not rest:
+                raise LanguageError("unparsed", f"{text!r}: {verb} what, and where?", (verb,))
+            raise LanguageError("unparsed", f"cannot read {text!r}: {verb} {rest!r} where? "
+                                f"say e.g. '{verb} the apple in the bowl'", tuple(rest.split()[-1:]))
+        readings = [_placement(action, x, dest, trailing_not, verb, text, lex)
+                    for x, dest in splits]
+        first = readings[0]
+        others = [r for r in readings[1:] if len(r) == len(first)]
+        if not others:
+            return first
+        # Several readings: each step carries the others' same-position step.
+        return [replace(s, alternatives=tuple(r[k] for r in others))
+                for k, s in enumerate(first)]
+    if action in (Action.PUSH, Action.PULL, Action.PICK, Action.PRESS, Action.OPEN,
+                  Action.CLOSE, Action.TURN_ON, Action.TURN_OFF, Action.UNSTACK,
+                  Action.PUT_BACK):
+        rest = re.sub(r"\s+up$", "", re.sub(r"^up\s+", "", rest))
+        rest = re.sub(r"\s+(?:open|closed|shut)$", "", rest)
+        if not rest:
+            raise LanguageError("unparsed", f"{text!r}: {verb} what? name the object", (verb,))
+        if action in (Action.TURN_ON, Action.TURN_OFF):
+            return [Step(action, Ref(rest, text=rest), None, text, verb)]
+        return [Step(action, _with_exclusion(o, trailing_not), None, text, verb)
+                for o in _refs(rest, lex)]
+    raise LanguageError("unparsed", f"cannot read {text!r}", ())
+
+
+def _placement(action: Action, x: str, dest: Destination, trailing_not: Optional[Ref],
+               verb: str, text: str, lex: Lexicon) -> list[Step]:
+    objs = _refs(x, lex)
+    if action is Action.STACK:
+        objs = [_one_set(objs, x)]
+    if action is Action.STACK and dest.relation in ("on", "to", "in") and \
+            len(objs) == 1 and not objs[0].plural:
+        action = Action.PLACE
+        dest = replace(dest, relation="on")
+    if action is Action.STACK and dest.relation not in ("on", "to", "in", "at"):
+        raise LanguageError("unparsed", f"{text!r}: a stack goes on something ('stack the "
+                            "blocks on the red block')", ())
+    return [Step(action, _with_exclusion(o, trailing_not), dest, text, verb) for o in objs]
+
+
+def _trailing_exclusion(rest: str, lex: Lexicon) -> tuple[str, Optional[Ref]]:
+    """"put the strawberry on the green plate, not the apple": the trailing exclusion."""
+    m = re.search(r"\s*,?\s+(?:and\s+|but\s+)?not\s+(?P<x>(?:the|a|an|any)\s+.+)$", rest)
+    if m and m.start() > 0:
+        return rest[:m.start()], _ref(m.group("x"), lex)
+    return rest, None
+
+
+def _one_set(refs: list[Ref], text: str) -> Ref:
+    """Several references taken as one set (what a stack is made of)."""
+    if len(refs) == 1:
+        return refs[0]
+    return Ref("", Quantifier.ALL, union=tuple(refs), text=text)
+
+
+def _with_exclusion(ref: Ref, excluded: Optional[Ref]) -> Ref:
+    return ref if excluded is None else replace(ref, exclude=ref.exclude + (excluded,))
+
+
+# --------------------------------------------------------------------------- destinations
+
+
+def _destination_split(rest: str, lex: Lexicon) -> Optional[tuple[str, Destination]]:
+    """(objects text, destination) at the first relation word whose left side reads as
+    objects and right side as a destination."""
+    splits = _destination_splits(rest, lex)
+    return splits[0] if splits else None
+
+
+def _destination_splits(rest: str, lex: Lexicon) -> list[tuple[str, Destination]]:
+    """Every (objects text, destination) reading, first relation word first."""
+    out = []
+    unknown: Optional[LanguageError] = None
+    padded = " " + rest + " "
+    found = sorted(((m.start(), -len(m.group(0)), i, m) for i, (rx, _) in enumerate(_REL_RES)
+                    for m in rx.finditer(padded)), key=lambda f: f[:3])
+    for _, _, i, m in found:
+        x = padded[:m.start()].strip()
+        y = padded[m.end():].strip()
+        if not _objectish(x) or not y:
+            continue
+        try:
+            dest = _destination(_REL_RES[i][1], m, y, lex)
+            _refs(x, lex)
+        except LanguageError as exc:
+            unknown = unknown or (exc if exc.kind == "unknown_words" else None)
+            continue
+        if dest is not None and all(x != o for o, _ in out):
+            out.append((x, dest))
+    if not out and unknown is not None:
+        raise unknown   # the words it could not place, not "where?"
+    return out
+
+
+def _pour_split(rest: str, lex: Lexicon) -> Optional[tuple[str, Destination]]:
+    """"the water from the cup into the bowl" (the vessel is after "from"), "the cup into
+    the bowl"."""
+    m = re.fullmatch(r"(?:out\s+)?(?:(?P<what>.+?)\s+)?(?:from|out\s+of)\s+(?P<x>.+?)\s+"
+                     r"(?:into|in|onto|on|over)\s+(?P<y>.+)", rest)
+    if m and _objectish(m.group("x")) and _objectish(m.group("y")):
+        return m.group("x"), Destination("in", _ref(m.group("y"), lex))
+    m = re.fullmatch(r"(?P<x>.+?)\s+(?:into|in|onto|over)\s+(?P<y>.+)", rest)
+    if m and _objectish(m.group("x")) and _objectish(m.group("y")):
+        return m.group("x"), Destination("in", _ref(m.group("y"), lex))
+    return None
+
+
+def _distance(m: re.Match) -> Optional[float]:
+    n, u = m.groupdict().get("n"), m.groupdict().get("u")
+    if n is None:
+        return None
+    return float(n) * {"cm": 0.01, "mm": 0.001, "m": 1.0}[u]
+
+
+def _destination(kind: str, m: re.Match, y: str, lex: Lexicon) -> Optional[Destination]:
+    region = _region(y) if kind in ("in", "on", "at", "to") else None
+    if region is not None:
+        return Destination("at", region=region)
+    corner = _CORNER_BY_RE.match(y)
+    if corner and kind in ("in", "on", "at", "to"):
+        order = "nearest" if corner.group("o") in ("closest", "nearest") else "farthest"
+        return Destination("at", ref=_ref(corner.group("ref"), lex), region=f"corner:{order}")
+    if not _objectish(y):
+        return None
+    if kind == "dir":
+        d = m.group(0).split()
+        direction = next(w for w in d if w in ("left", "right", "top", "bottom"))
+        rel = {"left": "left_of", "right": "right_of", "top": "behind",
+               "bottom": "in_front_of"}[direction]
+        return Destination(rel, _ref(y, lex), distance_m=_distance(m))
+    if kind in ("in_front_of", "behind"):
+        return Destination(kind, _ref(y, lex), distance_m=_distance(m))
+    corr = _MATCH_RE.search(y)
+    if corr:
+        k = (corr.group("k") or corr.group("k2") or "").replace(" ", "")
+        base = _MATCH_RE.sub("", y).strip()
+        c = Correspondence.OTHER_COLOUR if k in ("mismatched", "different", "non-matching") \
+            else Correspondence.SAME_COLOUR
+        ref = _ref(base, lex)
+        return Destination(kind if kind != "at" else "in",
+                           replace(ref, quantifier=Quantifier.ALL), correspondence=c)
+    if kind == "at":
+        return None
+    return Destination(kind, _ref(y, lex))
+
+
+def _region(y: str) -> Optional[str]:
+    m = _REGION_RE.match(y)
+    if not m:
+        return None
+    v, h, k = m.group("v"), m.group("h"), m.group("k")
+    vert = {"top": "top", "upper": "top", "far": "top", "back": "top", "bottom": "bottom",
+            "lower": "bottom", "near": "bottom", "front": "bottom", "middle": "middle",
+            "center": "middle", None: None}[v]
+    horiz = {"left": "left", "right": "right", "middle": "center", "center": "center",
+             None: None}[h]
+    if k in ("middle", "center") and vert is None and horiz is None:
+        return "center"
+    if k == "corner":
+        if vert in ("top", "bottom") and horiz in ("left", "right"):
+            return f"{vert}_{horiz}"
+        return None
+    if k in ("side", "edge", "half", "part", "area"):
+        if vert is None and horiz in ("left", "right"):
+            return f"middle_{horiz}"
+        if horiz is None and vert in ("top", "bottom"):
+            return f"{vert}_center"
+        if vert in ("top", "bottom") and horiz in ("left", "right"):
+            return f"{vert}_{horiz}"
+    return None
+
+
+# --------------------------------------------------------------------------- references
+
+
+def _objectish(p: str) -> bool:
+    words = p.split()
+    return bool(words) and words[-1] not in (
+        "the", "a", "an", "that", "is", "are", "of", "and", "closest", "nearest", "farthest",
+        "furthest", "located", "which", "was", "were", "from", "to", "one", "with", "same",
+        "cm", "mm", "m", "not", "except", "but", "than", "next", "close", "in", "on", "into",
+        "onto", "at", "by", "near")
+
+
+def _refs(text: str, lex: Lexicon) -> list[Ref]:
+    """A list of objects ("the banana, the orange and the apple", "the green and red
+    blocks") as one reference each; a single reference otherwise."""
+    text = text.strip()
+    if _EXCEPT_RE.search(" " + text) or _SAME_AS_RE.search(text):
+        return [_ref(text, lex)]
+    parts = [p for p in re.split(r"\s*,\s*(?:and\s+)?|\s+and\s+", text) if p.strip()]
+    if len(parts) > 1:
+        # "the green and red blocks": adjectives before one shared noun.
+        last = parts[-1]
+        head = last.split()[-1]
+        bare = [p for p in parts[:-1] if _adjectives_only(p, lex)]
+        if len(bare) == len(parts) - 1 and _is_plural_word(head, lex):
+            return [_ref(f"{p} {head}", lex) for p in parts[:-1]] + [_ref(last, lex)]
+        if all(_objectish(p) for p in parts):
+            return [_ref(p, lex) for p in parts]
+    return [_ref(text, lex)]
+
+
+def _adjectives_only(p: str, lex: Lexicon) -> bool:
+    words = [w for w in p.split() if w not in ("the", "all", "a", "an")]
+    return bool(words) and all(lex.normalise_colour(w) or w in ("big", "small", "large", "little")
+                               for w in words)
+
+
+def _is_plural_word(w: str, lex: Lexicon) -> bool:
+    if w in ("ones", "objects", "things", "items", "them"):
+        return True
+    if not w.endswith("s") or w.endswith("ss"):
+        return False
+    m = lex.resolve_noun(w, use_embedder=False)
+    if m.matched:
+        return m.how == "plural"
+    from unimanip.perception.hierarchy import category_group
+    return category_group(w, lex) is not None or bool(re.search(r"[^s]s$", w))
+
+
+def _ref(text: str, lex: Lexicon) -> Ref:
+    """One reference: quantifier, phrase, exclusions, "of the same colour as"."""
+    t = " ".join(text.split())
+    exclude: tuple[Ref, ...] = ()
+    same: Optional[Ref] = None
+    m = _SAME_AS_RE.search(t)
+    if m:
+        same = _ref(m.group("ref"), lex)
+        t = t[:m.start()]
+    m = _EXCEPT_RE.search(" " + t)
+    if m and m.start() > 0:
+        head, tail = (" " + t)[:m.start()].strip(), (" " + t)[m.end():].strip()
+        if head and tail:
+            exclude = tuple(_ref(x, lex) for x in re.split(r"\s*,\s*(?:and\s+)?|\s+and\s+|\s+or\s+",
+                                                             tail) if x.strip())
+            t = head
+    q, count, phrase = _quantifier(t, lex)
+    if phrase and q is not Quantifier.IT:
+        _check_phrase(phrase, lex, text)
+    return Ref(phrase, q, count, exclude, same, text=text)
+
+
+def _quantifier(t: str, lex: Lexicon) -> tuple[Quantifier, Optional[int], str]:
+    if t in _PRONOUNS:
+        return Quantifier.IT, None, t
+    m = re.match(r"^(?:the\s+)?same\s+(.+)$", t)
+    if m:
+        return Quantifier.IT, None, m.group(1)
+    if re.fullmatch(r"(?:all|everything|anything|all\s+(?:the\s+)?(?:objects|things|items))"
+                    r"(?:\s+else)?", t):
+        return Quantifier.ALL, None, ""
+    m = re.match(r"^(?:all|every|each)(?:\s+one)?(?:\s+of)?(?:\s+the)?\s+(.+)$", t)
+    if m:
+        return Quantifier.ALL, None, m.group(1)
+    m = re.match(r"^both(?:\s+of)?(?:\s+the)?\s+(.+)$", t)
+    if m:
+        return Quantifier.COUNT, 2, m.group(1)
+    m = re.match(r"^(?:the\s+|all\s+)?(two|three|four|five|six|seven|eight|nine|ten|\d+)\s+(.+)$", t)
+    if m and m.group(2).split()[0] not in ("cm", "mm", "m"):
+        n = _NUMBERS.get(m.group(1)) or int(m.group(1))
+        return Quantifier.COUNT, n, m.group(2)
+    m = re.match(r"^(?:a|an|any|one\s+of\s+the|any\s+of\s+the|some)\s+(.+)$", t)
+    if m:
+        return Quantifier.A, None, m.group(1)
+    phrase = re.sub(r"^(?:the|this|that)\s+", "", t)
+    head = _head_word(phrase, lex)
+    if head is not None and _is_plural_word(head, lex):
+        return Quantifier.ALL, None, phrase
+    return Quantifier.THE, None, phrase
+
+
+def _head_word(phrase: str, lex: Lexicon) -> Optional[str]:
+    try:
+        q = parse_query(phrase, lex)
+    except QueryError:
+        return None
+    return q.noun.split()[-1] if q.noun else (phrase.split()[-1] if phrase.split()[-1] in
+                                              ("ones", "objects", "things", "items") else None)
+
+
+def _check_phrase(phrase: str, lex: Lexicon, text: str) -> None:
+    """Every word of a referring phrase is understood: the query parser reads it and each
+    noun (also of an anchor) is a category, a word above categories, one unseen noun, or
+    a compound WordNet knows -- never a known noun with unknown words before it."""
+    try:
+        q = parse_query(phrase, lex)
+    except QueryError as exc:
+        raise LanguageError("unparsed", str(exc), tuple(phrase.split()[-1:])) from None
+    while q is not None:
+        _check_noun(q.noun, lex, text)
+        q = q.spatial.anchor if q.spatial is not None else None
+
+
+def _check_noun(noun: str, lex: Lexicon, text: str) -> None:
+    from unimanip.perception.hierarchy import category_group
+
+    if " of " in noun:  # "the drawer of the cabinet", "the slot of the box": part and owner
+        for side in noun.split(" of ", 1):
+            _check_noun(re.sub(r"^(?:the|a|an)\s+", "", side.strip()), lex, text)
+        return
+    words = noun.split()
+    if len(words) <= 1 or noun in lex.surface_forms:
+        return
+    if re.fullmatch(r"[a-z]+ \d+", noun):   # a node id ("cube 3")
+        return
+    wn = get_wordnet("noun")
+    if wn is not None and wn.lemmas("_".join(words)):
+        return
+    if lex.resolve_noun(noun, use_embedder=False).matched and \
+            lex.resolve_noun(noun, use_embedder=False).how != "head":
+        return
+    # The longest known tail; what is before it is not understood.
+    for k in range(1, len(words)):
+        tail = " ".join(words[k:])
+        known = tail in lex.surface_forms or category_group(tail, lex) is not None or \
+            (wn is not None and wn.lemmas("_".join(words[k:])) and k == len(words) - 1) or \
+            lex.resolve_noun(tail, use_embedder=False).matched
+        if known:
+            unknown = tuple(words[:k])
+            raise LanguageError("unknown_words", f"in {text!r}: I do not know what "
+                                f"{' '.join(unknown)!r} means for a {tail} (I can tell objects "
+                                "apart by kind, colour, size and position); rephrase without "
+                                "it", unknown)
