@@ -60,6 +60,7 @@ from unimanip.perception.scan import scan
 from unimanip.tools.base import Tool, ToolArgumentError, ToolContext, ToolResult
 from unimanip.tools.motion_support import MotionService, box_corners, in_view, look_down_at
 from unimanip.tools.move_to import rise
+from unimanip.tools.regions import workspace_of
 from unimanip.tools.registry import toolset
 from unimanip.tools.skills import RobotLimits, Skill, SkillContext, SkillError, expand_indexed
 from unimanip.tools.skills import skills as skill_library
@@ -118,7 +119,8 @@ class Agent:
                                stop_requested=lambda: self._stop)
         self.verifier = Verifier(body, self.sosg, look=self._look,
                                  reperceive=cfg.reperceive_after_release,
-                                 rescan=self._rescan)
+                                 rescan=self._rescan,
+                                 workspace=lambda: workspace_of(self.ctx))
         self.timings_ms: dict[str, float] = {}
         """Wall time per category: perception, motion (tools), brain, memory, agent."""
         self._conn = None
@@ -176,6 +178,15 @@ class Agent:
 
     def perceive(self, state: AgentState) -> dict:
         t0 = time.perf_counter()
+        read_text = getattr(self.brain, "read_text", None)
+        refusal = read_text(state["command"]) if callable(read_text) else None
+        if refusal:
+            # The text alone decides it (empty, an unknown verb, words it cannot place):
+            # no scan, no motion; plan then gives the brain's refusal.
+            entry = {"node": "perceive", "objects": 0, "frames": 0, "skipped": refusal,
+                     "backend": self.perception.detector.name,
+                     "ground_truth": bool(self.perception.ground_truth), "summary": ""}
+            return self._out(state, "perceive", entry, t0)
         n_frames = self._scan()
         entry = {"node": "perceive", "objects": len(self.sosg.nodes()), "frames": n_frames,
                  "backend": self.perception.detector.name,
@@ -390,7 +401,7 @@ class Agent:
                           experience=self._recall_task(command), image=self._image(),
                           feedback=feedback,
                           gripper_max_width_m=self.body.spec.gripper_max_width_m,
-                          robot_limits=self.limits)
+                          robot_limits=self.limits, workspace=workspace_of(self.ctx))
         error = ""
         try:
             for _ in range(self.config.max_brain_retries + 1):

@@ -18,16 +18,19 @@ Three scores per case:
 
 - **exact**: a plan whose ops match the expected ops one to one, in order (or as
   pick-and-place units in any order, for ``"any_order": true``), comparing the key
-  arguments only: ``move_to``'s node, grasp, release and (when releasing) relation;
-  ``operate``'s frame, gripper, and ``t`` / ``r`` within a tolerance. Defaults fill what
-  an op leaves out, ``why`` and ``expect`` are ignored, an ``accept`` entry of the
-  expected op lists other values that count as right (``"in"`` or ``"on"`` a plate).
+  arguments only: ``move_to``'s node, grasp, release, region and (when releasing)
+  relation; ``operate``'s frame, gripper, and ``t`` / ``r`` within a tolerance. Defaults
+  fill what an op leaves out, ``why`` and ``expect`` are ignored, an ``accept`` entry of
+  the expected op lists other values that count as right (``"in"`` or ``"on"`` a plate;
+  any of the nodes an indefinite "a bowl" fits), and the ops an expected op tags
+  ``"same": tag`` must all name one node, those tagged ``"distinct": tag`` different ones.
   A refusal is exact when a refusal was expected and, for a missing object, the brain's
   ``missing`` names it.
 - **grounding**: the right node ids in the right roles, whatever the other details: the
-  sequence of ``(grasp | target, node)`` of the ``move_to`` ops equals the expected one
-  (consecutive repeats merged). For an expected refusal, grounding is right when the
-  brain refused (it grounded nothing wrongly).
+  sequence of ``(grasp | target, node or region)`` of the ``move_to`` ops equals the
+  expected one (consecutive repeats merged; ``accept`` and the tags apply). For an
+  expected refusal, grounding is right when the brain refused (it grounded nothing
+  wrongly).
 - **refusal**: refused iff a refusal was expected (and, for a missing object, named it).
 """
 
@@ -50,6 +53,18 @@ from unimanip.errors import UniManipError
 from unimanip.memory.sosg import ROBOT_ID, SOSG
 
 CASES_FILE = "plan_cases.jsonl"
+HELDOUT_FILE = "heldout_cases.jsonl"
+"""The held-out split: written by its own generator from its own templates, never used
+to tune a brain (``prompts/harness/README.md``)."""
+SPLITS = ("main", "heldout")
+SPLIT_FILES = {"main": CASES_FILE, "heldout": HELDOUT_FILE}
+
+MOVE_TO_NEW_RELATIONS = ("left_of", "right_of", "in_front_of", "behind")
+"""Side relations of a release the dataset uses ahead of ``move_to``'s schema."""
+REGIONS = ("top_left", "top_center", "top_right", "middle_left", "center", "middle_right",
+           "bottom_left", "bottom_center", "bottom_right")
+"""Workspace cells a ``move_to(release=true, region=...)`` names (no node): 3 x 3, top =
+far from the robot, left = +y."""
 
 GRIPPER_MAX_WIDTH_M = 0.06
 """Widest grasp the validation allows (both built-in robots' gripper, metres)."""
@@ -79,6 +94,7 @@ class Case:
     expected: dict
     note: str = ""
     scene: str = ""
+    split: str = "main"
 
     @property
     def expects_refusal(self) -> bool:
@@ -109,30 +125,36 @@ def default_cases_dir() -> Path:
 
 
 def load_cases(path: Optional[Path | str] = None, family: Optional[Sequence[str] | str] = None,
-               limit: Optional[int] = None) -> list[Case]:
-    """Cases of ``path`` (a folder holding plan_cases.jsonl, or a .jsonl file; default the
-    packaged dataset), optionally only some families (exact names or prefixes such as
-    ``refuse``), at most ``limit`` of them (taken evenly across families)."""
+               limit: Optional[int] = None, split: str = "main") -> list[Case]:
+    """Cases of ``path`` (a folder holding plan_cases.jsonl and, for the held-out split,
+    heldout_cases.jsonl; or one .jsonl file; default the packaged dataset), of ``split``
+    (``main``, ``heldout`` or ``all``), optionally only some families (exact names or
+    prefixes such as ``refuse``), at most ``limit`` of them (taken evenly across splits and
+    families)."""
+    if split not in SPLITS + ("all",):
+        raise HarnessError(f"unknown split {split!r}; splits: {', '.join(SPLITS)}, all")
     p = Path(path) if path is not None else default_cases_dir()
-    f = p / CASES_FILE if p.is_dir() else p
-    if not f.is_file():
-        raise HarnessError(f"no prompt-harness dataset at {f} (a folder with {CASES_FILE} "
-                           "or a .jsonl file)")
+    if p.is_dir():
+        # all: the main file, and the held-out one when the folder has it.
+        need = SPLIT_FILES["main" if split == "all" else split]
+        if not (p / need).is_file():
+            raise HarnessError(f"no prompt-harness dataset at {p / need} (a folder with "
+                               f"{need} or a .jsonl file)")
+        files = [p / need]
+        if split == "all" and (p / HELDOUT_FILE).is_file():
+            files.append(p / HELDOUT_FILE)
+    else:
+        if not p.is_file():
+            raise HarnessError(f"no prompt-harness dataset at {p} (a folder with {CASES_FILE} "
+                               "or a .jsonl file)")
+        files = [p]
     cases: list[Case] = []
-    for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
-        line = line.strip()
-        if not line or line.startswith("#"):
-            continue
-        try:
-            d = json.loads(line)
-            exp = d["expected"]
-            if not isinstance(exp, dict) or not (exp.get("refusal") or exp.get("ops")):
-                raise ValueError("'expected' needs 'ops' or 'refusal': true")
-            cases.append(Case(id=str(d["id"]), family=str(d["family"]),
-                              command=str(d["command"]), sosg=d["sosg"], expected=exp,
-                              note=str(d.get("note", "")), scene=str(d.get("scene", ""))))
-        except (ValueError, KeyError, TypeError) as exc:
-            raise HarnessError(f"{f}:{i}: not a harness case ({exc})") from None
+    for f in files:
+        cases += _read_cases(f)
+    if split != "all":
+        cases = [c for c in cases if c.split == split]
+        if not cases:
+            raise HarnessError(f"no cases of split {split} in {', '.join(map(str, files))}")
     if family:
         wanted = [family] if isinstance(family, str) else list(family)
         known = sorted({c.family for c in cases})
@@ -146,11 +168,38 @@ def load_cases(path: Optional[Path | str] = None, family: Optional[Sequence[str]
     return cases
 
 
+def _read_cases(f: Path) -> list[Case]:
+    """The cases of one .jsonl file; a row's split is its ``split`` field, else the file's
+    (``heldout_cases.jsonl``: heldout; any other: main)."""
+    default_split = "heldout" if f.name == HELDOUT_FILE else "main"
+    cases: list[Case] = []
+    for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        try:
+            d = json.loads(line)
+            exp = d["expected"]
+            if not isinstance(exp, dict) or not (exp.get("refusal") or exp.get("ops")):
+                raise ValueError("'expected' needs 'ops' or 'refusal': true")
+            sp = str(d.get("split", default_split))
+            if sp not in SPLITS:
+                raise ValueError(f"unknown split {sp!r}")
+            cases.append(Case(id=str(d["id"]), family=str(d["family"]),
+                              command=str(d["command"]), sosg=d["sosg"], expected=exp,
+                              note=str(d.get("note", "")), scene=str(d.get("scene", "")),
+                              split=sp))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise HarnessError(f"{f}:{i}: not a harness case ({exc})") from None
+    return cases
+
+
 def _spread(cases: list[Case], n: int) -> list[Case]:
-    """``n`` cases taken round-robin over the families (file order within each)."""
-    groups: "OrderedDict[str, list[Case]]" = OrderedDict()
+    """``n`` cases taken round-robin over the (split, family) groups (file order within
+    each)."""
+    groups: "OrderedDict[tuple[str, str], list[Case]]" = OrderedDict()
     for c in cases:
-        groups.setdefault(c.family, []).append(c)
+        groups.setdefault((c.split, c.family), []).append(c)
     out: list[Case] = []
     while len(out) < n:
         for g in groups.values():
@@ -178,21 +227,49 @@ def registered_tools(names: Optional[Iterable[str]] = None) -> dict[str, Any]:
 
 
 def tool_specs(tools: Optional[dict[str, Any]] = None) -> list[ToolSpec]:
-    return [t.spec() for t in (tools or registered_tools()).values()]
+    """The specs a brain is shown, as the agent shows them: the tools, then the skills
+    (a skill named like one of the tools is left out: the tool wins)."""
+    from unimanip.tools.skills import skill_specs
+
+    tools = tools or registered_tools()
+    return [t.spec() for t in tools.values()] + \
+        [s for s in skill_specs() if s.name not in tools]
 
 
 def build_request(case: Case, tools: Optional[dict[str, Any]] = None) -> PlanRequest:
-    """The PlanRequest the agent's plan node would send for ``case``."""
-    return PlanRequest(command=case.command, sosg=case.graph(), tools=tool_specs(tools))
+    """The PlanRequest the agent's plan node would send for ``case`` (the robot's
+    limits: the A1's, whose gripper :data:`GRIPPER_MAX_WIDTH_M` is)."""
+    from unimanip.tools.skills import RobotLimits
+
+    return PlanRequest(command=case.command, sosg=case.graph(), tools=tool_specs(tools),
+                       gripper_max_width_m=GRIPPER_MAX_WIDTH_M,
+                       robot_limits=RobotLimits(gripper_max_width_m=GRIPPER_MAX_WIDTH_M))
 
 
 def validate_plan(plan: Plan, sosg: SOSG, tools: dict[str, Any],
                   gripper_max_width_m: float = GRIPPER_MAX_WIDTH_M) -> list[str]:
-    """What the agent would refuse in ``plan`` before moving (empty: valid)."""
+    """What the agent would refuse in ``plan`` before moving (empty: valid).
+
+    Skill calls are expanded first, as the agent does (the A1's limits with this
+    gripper), and their ops checked like the others, named by the call's index. A valid
+    plan that called skills gets the expanded ops in place (``plan.ops``), so it is
+    scored on the motion it stands for."""
+    from unimanip.memory.sosg import Relation
+    from unimanip.tools.skills import RobotLimits, SkillContext, SkillError, expand_indexed
+    from unimanip.tools.skills import skills as skill_library
+
     if plan.refusal:
         return []
+    library = {n: s for n, s in skill_library().items() if n not in tools}
+    held = next((e.target_id for e in sosg.edges(source=ROBOT_ID, relation=Relation.HOLDING)),
+                None)
+    ctx = SkillContext(sosg, RobotLimits(gripper_max_width_m=gripper_max_width_m), held)
+    try:
+        indexed = expand_indexed(plan.ops, ctx, library)
+    except SkillError as exc:
+        return [str(exc)]
     problems = []
-    for i, op in enumerate(plan.ops):
+    for i, op in indexed:
         tool = tools.get(op.tool)
         if tool is None:
             problems.append(f"op {i}: unknown tool {op.tool!r} (tools: {', '.join(tools)})")
@@ -218,6 +295,10 @@ def validate_plan(plan: Plan, sosg: SOSG, tools: dict[str, Any],
             for nid in (e.subject, e.reference):
                 if nid and nid != ROBOT_ID and nid not in sosg:
                     problems.append(f"op {i}: post-condition names unknown node {nid!r}")
+    if not indexed:
+        problems.append("the plan does nothing once its skill calls are expanded")
+    if not problems and any(op.tool in library for op in plan.ops):
+        plan.ops = [op for _, op in indexed]
     return problems
 
 
@@ -230,29 +311,79 @@ class _Norm:
 
     tool: str
     key: tuple
-    """move_to: (node, grasp, release, relation or None); operate: (frame, gripper);
-    others: the parsed arguments as sorted items."""
+    """move_to: (node, grasp, release, relation or None, region or None); operate: (frame,
+    gripper); others: the parsed arguments as sorted items."""
     t: tuple = ()
     r: tuple = ()
     accept: tuple = ()
     """Expected ops only: ((arg, (value, ...)), ...) of other values counted right."""
+    same: str = ""
+    """Expected ops only: every op with this tag must name one and the same node (or
+    region) in the brain's plan ("the green blocks in a gray bowl": one bowl for all)."""
+    distinct: str = ""
+    """Expected ops only: the ops with this tag must name pairwise different nodes or
+    regions ("the blocks in different corners")."""
 
     @property
     def role(self) -> Optional[tuple[str, str]]:
         if self.tool != "move_to":
             return None
-        return ("grasp" if self.key[1] else "target", self.key[0])
+        return ("grasp" if self.key[1] else "target", self.value)
+
+    @property
+    def value(self) -> Optional[str]:
+        """What a move_to goes to: its node id, else ``region:<name>``."""
+        if self.tool != "move_to":
+            return None
+        node, region = self.key[0], self.key[4]
+        return node if node is not None or region is None else f"region:{region}"
+
+    def values(self) -> tuple:
+        """Every value of :attr:`value` counted right (``accept`` of node / region)."""
+        acc = dict(self.accept)
+        return ((self.value,) + tuple(acc.get("node", ()))
+                + tuple(f"region:{r}" for r in acc.get("region", ())))
+
+
+def _parse_args(tool_name: str, args: dict, tools: dict[str, Any]) -> dict:
+    """The tool's parsed arguments with defaults filled. A ``move_to`` that uses what the
+    dataset has ahead of the tool's schema (``region`` without a node, the side relations
+    :data:`MOVE_TO_NEW_RELATIONS`) is parsed without them and they are put back; anything
+    else the tool rejects raises as before."""
+    tool = tools.get(tool_name)
+    if tool is None:
+        return dict(args)
+    try:
+        return tool.parse(args).model_dump()
+    except UniManipError:
+        if tool_name != "move_to" or not isinstance(args, dict):
+            raise
+        region, rel = args.get("region"), args.get("relation")
+        if region is None and rel not in MOVE_TO_NEW_RELATIONS:
+            raise
+        if region is not None and region not in REGIONS:
+            raise
+        core = {k: v for k, v in args.items() if k != "region"}
+        if rel in MOVE_TO_NEW_RELATIONS:
+            core["relation"] = "near"
+        if "node" not in core:
+            core["node"] = "_region"
+        parsed = tool.parse(core).model_dump()
+        parsed["node"] = args.get("node")
+        parsed["relation"] = rel if rel is not None else parsed.get("relation")
+        parsed["region"] = region
+        return parsed
 
 
 def _normalise(tool_name: str, args: dict, tools: dict[str, Any],
-               accept: Optional[dict] = None) -> _Norm:
-    tool = tools.get(tool_name)
-    parsed = tool.parse(args).model_dump() if tool is not None else dict(args)
+               accept: Optional[dict] = None, same: str = "", distinct: str = "") -> _Norm:
+    parsed = _parse_args(tool_name, args, tools)
     acc = tuple(sorted((k, tuple(_freeze(v) for v in vs)) for k, vs in (accept or {}).items()))
     if tool_name == "move_to":
         rel = parsed.get("relation") if parsed.get("release") else None
         return _Norm("move_to", (parsed.get("node"), bool(parsed.get("grasp")),
-                                 bool(parsed.get("release")), rel), accept=acc)
+                                 bool(parsed.get("release")), rel, parsed.get("region")),
+                     accept=acc, same=same, distinct=distinct)
     if tool_name == "operate":
         return _Norm("operate", (parsed.get("frame", "base"), parsed.get("gripper")),
                      t=tuple(float(v) for v in parsed.get("t", (0, 0, 0))),
@@ -297,9 +428,9 @@ def _op_matches(got: _Norm, want: _Norm) -> bool:
         return False
     accept = dict(want.accept)
     if want.tool == "move_to":
-        node, grasp, release, rel = got.key
-        wnode, wgrasp, wrelease, wrel = want.key
-        if (node, grasp, release) != (wnode, wgrasp, wrelease):
+        _, grasp, release, rel, _ = got.key
+        _, wgrasp, wrelease, wrel, _ = want.key
+        if (grasp, release) != (wgrasp, wrelease) or got.value not in want.values():
             return False
         return rel == wrel or rel in accept.get("relation", ())
     if want.tool == "operate":
@@ -314,58 +445,106 @@ def _op_matches(got: _Norm, want: _Norm) -> bool:
     return got.key == want.key
 
 
-def _units(ops: list[_Norm]) -> list[list[_Norm]]:
-    """Ops cut before each grasp: one pick-and-whatever unit each."""
-    units: list[list[_Norm]] = []
+def _units(ops: list) -> list[list]:
+    """Ops (or roles) cut before each grasp: one pick-and-whatever unit each."""
+    units: list[list] = []
     for op in ops:
-        if not units or (op.tool == "move_to" and op.key[1]):
+        if not units or _is_grasp(op):
             units.append([])
         units[-1].append(op)
     return units
 
 
-def _seq_matches(got: list[_Norm], want: list[_Norm]) -> bool:
-    return len(got) == len(want) and all(_op_matches(g, w) for g, w in zip(got, want))
+def _is_grasp(op) -> bool:
+    if isinstance(op, _Role):
+        return op.kind == "grasp"
+    return op.tool == "move_to" and op.key[1]
 
 
-def _unordered(got: list, want: list, same) -> bool:
-    """A one-to-one pairing of ``got`` with ``want`` under ``same`` (greedy: enough for
-    units that differ in their node ids)."""
+def _groups_hold(pairs: Iterable[tuple[Any, Any]]) -> bool:
+    """The ``same`` / ``distinct`` tags of the expected side hold for the values the
+    brain's side gave them (pairs of (got, want) ops or roles)."""
+    same: dict[str, set] = {}
+    distinct: dict[str, list] = {}
+    for g, w in pairs:
+        if w.same:
+            same.setdefault(w.same, set()).add(g.value)
+        if w.distinct:
+            distinct.setdefault(w.distinct, []).append(g.value)
+    return (all(len(v) == 1 for v in same.values())
+            and all(len(v) == len(set(v)) for v in distinct.values()))
+
+
+def _seq_pairs(got: list, want: list, same) -> Optional[list[tuple]]:
+    if len(got) != len(want) or not all(same(g, w) for g, w in zip(got, want)):
+        return None
+    return list(zip(got, want))
+
+
+def _unordered(got: list[list], want: list[list], same) -> bool:
+    """A one-to-one pairing of the units ``got`` with ``want`` (each pair matching in
+    order under ``same``) for which the group tags hold (a small backtracking search:
+    units are few and mostly differ in their grasped node)."""
     if len(got) != len(want):
         return False
-    left = list(got)
-    for w in want:
-        for j, g in enumerate(left):
-            if same(g, w):
-                del left[j]
-                break
-        else:
-            return False
-    return True
+    used = [False] * len(got)
+
+    def search(i: int, pairs: list) -> bool:
+        if i == len(want):
+            return _groups_hold(pairs)
+        for j, g in enumerate(got):
+            if used[j]:
+                continue
+            p = _seq_pairs(g, want[i], same)
+            if p is None:
+                continue
+            used[j] = True
+            if search(i + 1, pairs + p):
+                return True
+            used[j] = False
+        return False
+
+    return search(0, [])
 
 
 def ops_match(got: list[_Norm], want: list[_Norm], any_order: bool = False) -> bool:
     got, want = _merge_operates(got), _merge_operates(want)
     if not any_order:
-        return _seq_matches(got, want)
-    return _unordered(_units(got), _units(want), _seq_matches)
+        pairs = _seq_pairs(got, want, _op_matches)
+        return pairs is not None and _groups_hold(pairs)
+    return _unordered(_units(got), _units(want), _op_matches)
 
 
-def _roles(ops: list[_Norm]) -> list[tuple[str, str]]:
-    out: list[tuple[str, str]] = []
+@dataclass(frozen=True)
+class _Role:
+    """A move_to's role and what it goes to, for the grounding score."""
+
+    kind: str
+    value: Optional[str]
+    values: tuple = ()
+    same: str = ""
+    distinct: str = ""
+
+
+def _roles(ops: list[_Norm]) -> list[_Role]:
+    out: list[_Role] = []
     for op in ops:
         role = op.role
-        if role is not None and (not out or out[-1] != role):
-            out.append(role)
+        if role is not None and (not out or (out[-1].kind, out[-1].value) != role):
+            out.append(_Role(role[0], role[1], op.values(), op.same, op.distinct))
     return out
 
 
+def _role_matches(got: _Role, want: _Role) -> bool:
+    return got.kind == want.kind and got.value in want.values
+
+
 def grounding_matches(got: list[_Norm], want: list[_Norm], any_order: bool = False) -> bool:
+    gr, wr = _roles(got), _roles(want)
     if not any_order:
-        return _roles(got) == _roles(want)
-    gu = [_roles(u) for u in _units(got)]
-    wu = [_roles(u) for u in _units(want)]
-    return _unordered(gu, wu, lambda a, b: a == b)
+        pairs = _seq_pairs(gr, wr, _role_matches)
+        return pairs is not None and _groups_hold(pairs)
+    return _unordered(_units(gr), _units(wr), _role_matches)
 
 
 def _words(phrase: str) -> list[str]:
@@ -401,21 +580,25 @@ class CaseResult:
     refusal_text: str = ""
     missing: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    split: str = "main"
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
 def _expected_norm(case: Case, tools: dict[str, Any]) -> list[_Norm]:
-    return [_normalise(o["tool"], o.get("args", {}), tools, o.get("accept"))
+    return [_normalise(o["tool"], o.get("args", {}), tools, o.get("accept"),
+                       str(o.get("same", "")), str(o.get("distinct", "")))
             for o in case.expected_ops]
 
 
 def _text(n: _Norm) -> str:
     if n.tool == "move_to":
-        node, grasp, release, rel = n.key
+        node, grasp, release, rel, region = n.key
         flag = ", grasp" if grasp else (f", release {rel}" if release else "")
-        return f"move_to({node}{flag})"
+        where = node if region is None else (f"{node}, region {region}" if node
+                                             else f"region {region}")
+        return f"move_to({where}{flag})"
     if n.tool == "operate":
         return f"operate({n.key[0]}, t={list(n.t)}, r={list(n.r)}, gripper={n.key[1]})"
     return f"{n.tool}{n.key}"
@@ -429,7 +612,7 @@ def score_case(brain: Brain, case: Case, tools: Optional[dict[str, Any]] = None,
     tools = tools if tools is not None else registered_tools()
     t0 = time.perf_counter()
     res = CaseResult(case.id, case.family, case.command, exact=False, grounding=False,
-                     refusal=False, expected_refusal=case.expects_refusal)
+                     refusal=False, expected_refusal=case.expects_refusal, split=case.split)
     try:
         sosg = case.graph()
     except UniManipError as exc:
@@ -471,10 +654,14 @@ def score_case(brain: Brain, case: Case, tools: Optional[dict[str, Any]] = None,
     if plan.refusal:
         if case.expects_refusal:
             named = missing_matches(plan.missing, case.expected_missing)
-            res.exact = res.grounding = res.refusal = named
+            said = [w for w in case.expected.get("names") or []
+                    if w.lower() not in plan.refusal.lower()]
+            res.exact = res.grounding = res.refusal = named and not said
             if not named:
                 res.reason = (f"refused, but 'missing' {plan.missing} does not name "
                               f"{case.expected_missing}")
+            elif said:
+                res.reason = f"refused, but the refusal does not name {said}: {plan.refusal}"
         else:
             res.reason = f"refused ({plan.refusal}); expected a plan"
         return res
@@ -508,18 +695,30 @@ class Report:
         return {"cases": n, "exact": rate("exact"), "grounding": rate("grounding"),
                 "refusal": rate("refusal"), "invalid": sum(not r.valid for r in rs)}
 
-    def families(self) -> dict[str, dict]:
+    def families(self, split: Optional[str] = None) -> dict[str, dict]:
+        """Rates per family (of one split, or of every case)."""
         fams: "OrderedDict[str, list[CaseResult]]" = OrderedDict()
         for r in sorted(self.results, key=lambda r: r.family):
-            fams.setdefault(r.family, []).append(r)
+            if split is None or r.split == split:
+                fams.setdefault(r.family, []).append(r)
         return {f: self._rates(rs) for f, rs in fams.items()}
 
+    def splits(self) -> dict[str, dict]:
+        """Rates per split present (main first), each with its rates per family."""
+        names = [s for s in SPLITS if any(r.split == s for r in self.results)]
+        names += sorted({r.split for r in self.results} - set(names))
+        return {s: {**self._rates([r for r in self.results if r.split == s]),
+                    "families": self.families(s)} for s in names}
+
     def summary(self) -> dict:
-        """One JSON-able object: overall rates, rates per family, the failed cases."""
+        """One JSON-able object: overall rates, rates per family, per split (each with
+        its families), the failed cases."""
         d = {"brain": self.brain, "dataset": self.dataset, **self._rates(self.results)}
         d["families"] = self.families()
-        d["failures"] = [{"id": r.id, "family": r.family, "command": r.command,
-                          "reason": r.reason} for r in self.results if not r.exact]
+        d["splits"] = self.splits()
+        d["failures"] = [{"id": r.id, "split": r.split, "family": r.family,
+                          "command": r.command, "reason": r.reason}
+                         for r in self.results if not r.exact]
         d["seconds"] = round(sum(r.seconds for r in self.results), 3)
         return d
 
@@ -547,7 +746,8 @@ def evaluate(brain: Brain, cases: Sequence[Case], retries: int = 0,
     return Report(getattr(brain, "name", type(brain).__name__), results, dataset)
 
 
-__all__ = ["CASES_FILE", "Case", "CaseResult", "HarnessError", "Report", "build_request",
+__all__ = ["CASES_FILE", "HELDOUT_FILE", "REGIONS", "SPLITS", "Case", "CaseResult",
+           "HarnessError", "Report", "build_request",
            "default_cases_dir", "evaluate", "grounding_matches", "load_cases",
            "missing_matches", "ops_match", "registered_tools", "score_case", "tool_specs",
            "validate_plan"]

@@ -33,6 +33,18 @@ class ExpectKind(str, Enum):
     """The tool centre point reached the operation's goal pose (within tolerance)."""
     PART_STATE = "part_state"
     """Part ``part`` of ``subject`` is in state ``state`` (a drawer "open")."""
+    LEFT_OF = "left_of"
+    """``subject`` rests on the table on ``reference``'s left (+y, the robot's left)."""
+    RIGHT_OF = "right_of"
+    IN_FRONT_OF = "in_front_of"
+    """... between the robot and ``reference`` (-x)."""
+    BEHIND = "behind"
+    AT = "at"
+    """``subject`` rests in the workspace cell ``region`` or near the table point
+    ``point_m``."""
+
+
+SIDE_KINDS = (ExpectKind.LEFT_OF, ExpectKind.RIGHT_OF, ExpectKind.IN_FRONT_OF, ExpectKind.BEHIND)
 
 
 class Expect(BaseModel):
@@ -47,10 +59,18 @@ class Expect(BaseModel):
     """Second node id of a relation (the container of ``in``)."""
     part: Optional[str] = None
     state: Optional[str] = None
+    region: Optional[str] = None
+    """With ``at``: the workspace cell (``top_left`` ... ``bottom_right``, ``center``)."""
+    point_m: Optional[tuple[float, float]] = None
+    """With ``at``: the table point (x, y), base frame, metres."""
 
     def text(self) -> str:
-        if self.kind in (ExpectKind.IN, ExpectKind.ON, ExpectKind.NEAR):
+        if self.kind in (ExpectKind.IN, ExpectKind.ON, ExpectKind.NEAR) or self.kind in SIDE_KINDS:
             return f"{self.subject} {self.kind.value} {self.reference}"
+        if self.kind is ExpectKind.AT:
+            where = self.region or (f"({self.point_m[0]:.2f}, {self.point_m[1]:.2f})"
+                                    if self.point_m else "?")
+            return f"{self.subject} at {where}"
         if self.kind is ExpectKind.HOLDING:
             return f"holding {self.subject}"
         if self.kind is ExpectKind.PART_STATE:

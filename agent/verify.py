@@ -16,11 +16,11 @@ condition; the brain's ``verify`` has the last word (the rule brain takes the ev
 from __future__ import annotations
 
 import logging
-from typing import Callable, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
-from unimanip.agent.ops import Expect, ExpectKind, Op, Verdict
+from unimanip.agent.ops import SIDE_KINDS, Expect, ExpectKind, Op, Verdict
 from unimanip.embodiment import Embodiment, Observation
 from unimanip.geometry import rotation_angle
 from unimanip.memory.sosg import SOSG, Relation, Role
@@ -43,7 +43,10 @@ class Verifier:
     def __init__(self, body: Embodiment, sosg: SOSG,
                  look: Optional[Callable[[np.ndarray], Optional[float]]] = None,
                  reperceive: bool = True,
-                 rescan: Optional[Callable[[Optional[str]], Optional[float]]] = None) -> None:
+                 rescan: Optional[Callable[[Optional[str]], Optional[float]]] = None,
+                 workspace: Optional[Callable[[], Any]] = None) -> None:
+        self.workspace = workspace
+        """Gives the table workspace named regions split (``tools.regions.Workspace``)."""
         self.body = body
         self.sosg = sosg
         self.look = look
@@ -101,6 +104,17 @@ class Verifier:
                 checks[name] = ok
                 if not ok:
                     reasons.append(why)
+            elif e.kind in SIDE_KINDS or e.kind is ExpectKind.AT:
+                if not result.ok:
+                    checks[name] = False
+                    continue
+                if stamp is None and self.reperceive and self.look is not None:
+                    at = self._where_expected(e, result)
+                    stamp = self.look(at) if at is not None else None
+                ok, why = self._placed(e, stamp)
+                checks[name] = ok
+                if not ok:
+                    reasons.append(why)
             elif e.kind is ExpectKind.PART_STATE:
                 # The state is what perception sees now (a drawer's front against its
                 # cabinet's face), not what the command meant to do: look again first.
@@ -146,6 +160,38 @@ class Verifier:
                 return True
         return False
 
+    def _where_expected(self, e: Expect, result: ToolResult) -> Optional[np.ndarray]:
+        """Where to look for a placed object: the release point, else the reference."""
+        place = result.data.get("place_T")
+        if place is not None:
+            return np.asarray(place)[:3, 3]
+        if e.reference in self.sosg:
+            return self.sosg.get(e.reference).position_m
+        return None
+
+    def _placed(self, e: Expect, stamp: Optional[float]) -> tuple[bool, str]:
+        """A side of a reference or a place on the table, from the positions seen."""
+        from unimanip.tools.regions import default_workspace, in_region
+
+        if e.subject not in self.sosg:
+            return False, f"{e.subject} is not in the scene graph"
+        if stamp is not None and not self._seen_since(e.subject, stamp):
+            return False, f"{e.subject} was not seen on looking again"
+        s = self.sosg.get(e.subject)
+        if e.kind is ExpectKind.AT:
+            if e.region is not None:
+                ws = self.workspace() if self.workspace is not None else default_workspace()
+                ok = in_region(s.position_m[:2], e.region, ws)
+                return ok, "" if ok else (f"{e.subject} at ({s.position_m[0]:.2f}, "
+                                          f"{s.position_m[1]:.2f}) is not in the {e.region} region")
+            d = float(np.linalg.norm(s.position_m[:2] - np.asarray(e.point_m)))
+            ok = d <= POINT_TOL_M
+            return ok, "" if ok else f"{e.subject} is {d * 100:.1f} cm from where it should be"
+        if e.reference not in self.sosg:
+            return False, f"{e.reference} is not in the scene graph"
+        ok, why = side_holds(s, self.sosg.get(e.reference), e.kind.value)
+        return ok, "" if ok else f"{e.subject} is not {e.kind.value} {e.reference}: {why}"
+
     def _relation(self, e: Expect, stamp: Optional[float]) -> tuple[bool, str]:
         if e.subject not in self.sosg or e.reference not in self.sosg:
             return False, f"{e.subject} or {e.reference} is not in the scene graph"
@@ -161,6 +207,38 @@ class Verifier:
             return True, ""
         have = ", ".join(r.value for r in rels) or "no relation"
         return False, f"{e.subject} is not {e.kind.value} {e.reference} ({have})"
+
+
+POINT_TOL_M = 0.04
+"""A thing put down at a point is there within this, metres: the release lands within
+about 2 cm of the tcp (PLACE_DROP_M above the table, the pads' slip), plus 2 cm of
+perceived-centroid error."""
+SIDE_HALF_ANGLE_RAD = np.pi / 4
+"""A side holds within 45 degrees of its axis (a quarter of the circle each way)."""
+SIDE_MAX_GAP_M = 0.12
+"""Largest gap between the two footprints for "left of" etc., metres: next to it, not
+at the other end of the table. Our choice: the 10 cm a command may ask for ("10 cm to
+the left of") plus 2 cm of perceived-extent error."""
+
+
+def side_holds(subject: Any, ref: Any, relation: str) -> tuple[bool, str]:
+    """Whether ``subject`` lies on ``relation``'s side of ``ref`` (SOSG nodes; base
+    frame: +x away from the robot, +y its left): within 45 degrees of the side's axis,
+    footprints at most :data:`SIDE_MAX_GAP_M` apart."""
+    axis = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
+            "in_front_of": (-1.0, 0.0)}[relation]
+    d = subject.position_m[:2] - ref.position_m[:2]
+    dist = float(np.linalg.norm(d))
+    if dist < 1e-6:
+        return False, "on top of it"
+    angle = float(np.arccos(np.clip(np.dot(d / dist, axis), -1.0, 1.0)))
+    r = lambda n: float(max(n.kinematic.extents_m[:2])) / 2  # noqa: E731
+    gap = dist - r(subject) - r(ref)
+    if angle > SIDE_HALF_ANGLE_RAD:
+        return False, f"{np.degrees(angle):.0f} degrees off that side"
+    if gap > SIDE_MAX_GAP_M:
+        return False, f"{gap * 100:.0f} cm away"
+    return True, ""
 
 
 def _part_point(node, part: Optional[str]) -> np.ndarray:

@@ -48,7 +48,7 @@ def seen_of(node: Node) -> Seen:
     """The query resolver's view of a node (id, label, colour, position, extents)."""
     colour = node.physical.colour if node.physical.colour not in ("", "unknown") else None
     return Seen(node.id, node.category, node.confidence, colour, node.position_m,
-                node.kinematic.extents_m)
+                node.kinematic.extents_m, rgb=node.physical.rgb)
 
 
 def ground(phrase: str, sosg: SOSG) -> Grounding:

@@ -40,14 +40,14 @@ from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
 
 Relation = Literal[
     "left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under",
-    "leftmost", "rightmost", "middle", "nearest", "farthest",
+    "leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost",
 ]
 """Spatial relations. The first eight relate the object to an anchor; the last five
 order the candidates (``nearest`` / ``farthest`` to an anchor, or to the robot when
 there is none)."""
 
 BINARY_RELATIONS = ("left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under")
-SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest")
+SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost")
 
 Size = Literal["big", "small"]
 
@@ -82,6 +82,8 @@ class Spatial:
         nth = "" if self.rank == 1 else f"{_ORDINAL_WORDS[self.rank - 1]} "
         if self.relation in ("leftmost", "rightmost"):
             return f"{nth}from the {'left' if self.relation == 'leftmost' else 'right'}"
+        if self.relation in ("topmost", "bottommost"):
+            return f"{nth}from the {'top' if self.relation == 'topmost' else 'bottom'}"
         if self.relation == "middle":
             return "in the middle"
         base, prep = ("nearest", "to") if self.relation == "nearest" else ("farthest", "from")
@@ -100,6 +102,8 @@ class Query:
     """Colour name as the detector reports it (aliases normalised: "gray" -> "grey")."""
     size: Optional[Size] = None
     """"big" or "small": the biggest or smallest of the candidates."""
+    shade: Optional[Literal["light", "dark"]] = None
+    """"lightest" / "darkest": the candidate whose mean colour is lightest / darkest."""
     spatial: Optional[Spatial] = None
     """Spatial qualifier, if any."""
     text: str = field(default="", compare=False)
@@ -130,6 +134,8 @@ class Seen:
     """(3,) centre, metres, F_b (+x forward, +y left, +z up)."""
     extents_m: np.ndarray = field(default_factory=lambda: np.full(3, 0.05))
     """(3,) full sizes: longest horizontal, narrow horizontal, height, metres."""
+    rgb: Optional[np.ndarray] = None
+    """(3,) mean colour seen, 0-255 (for "lightest" / "darkest"), or None."""
 
     def __post_init__(self) -> None:
         self.position_m = np.asarray(self.position_m, dtype=float).reshape(3)
@@ -224,6 +230,8 @@ _ORDINALS = {w: i + 1 for i, w in enumerate(_ORDINAL_WORDS)}
 _ORDINALS.update({f"{i}{s}": i for i, s in [(1, "st"), (2, "nd"), (3, "rd")]
                   + [(k, "th") for k in range(4, 11)]})
 _BIG = {"big", "bigger", "biggest", "large", "larger", "largest", "huge", "giant", "great"}
+_SHADES = {"lightest": "light", "lighter": "light", "palest": "light", "paler": "light",
+           "darkest": "dark", "darker": "dark"}
 _SMALL = {"small", "smaller", "smallest", "little", "tiny", "mini", "miniature"}
 _PRE_SPATIAL = {
     "left": "leftmost", "leftmost": "leftmost", "left-most": "leftmost", "left-hand": "leftmost",
@@ -261,6 +269,9 @@ _PATTERNS: list[tuple[re.Pattern, str]] = [(re.compile(p), rel) for p, rel in [
     (r"\b(?:next\s+to|beside|besides|alongside|adjacent\s+to|close\s+to|near\s+to|near"
      r"|nearby|by)\b", "next_to"),
     (rf"\b(?:on|at|to|from|in)\s+the\s+(?:far\s+)?{_L_R}(?:\s+hand)?(?:\s+side)?\b", "dir_most"),
+    # "the first block from the top": counted across the table, top = far from the robot
+    # (+x), as a top-down picture of the table reads (Code-as-Policies' wording).
+    (r"\bfrom\s+the\s+(?P<v>top|bottom)\b", "dir_most_v"),
     (r"\b(?:in|at)\s+the\s+(?:middle|centre|center)\b", "middle"),
     (r"\b(?:in|at)\s+(?:the\s+)?front\b(?!\s+of)", "front"),
     (r"\b(?:in|at)\s+the\s+(?:back|rear)\b", "back"),
@@ -334,8 +345,10 @@ def _parse(t: str, lex: Lexicon, original: str) -> Query:
             if rest:
                 raise QueryError(f"cannot parse {original!r}: unexpected words after "
                                  f"'{m.group(0)}': {rest!r}")
+            v = m.groupdict().get("v")
             relation = {"dir_most": "leftmost" if d == "left" else "rightmost", "middle": "middle",
-                        "front": "nearest", "back": "farthest"}[rel]
+                        "front": "nearest", "back": "farthest",
+                        "dir_most_v": "topmost" if v == "top" else "bottommost"}[rel]
             spatial = Spatial(relation, None, rank)
         if spatial_pre is not None and spatial is not None and spatial_pre != spatial.relation:
             raise QueryError(f"cannot parse {original!r}: two positions given "
@@ -345,6 +358,7 @@ def _parse(t: str, lex: Lexicon, original: str) -> Query:
     elif rank != 1:
         spatial = Spatial("leftmost", None, rank)  # "the second apple": count from the left
     return Query(noun=head["noun"], colour=head["colour"], size=head["size"], spatial=spatial,
+                 shade=head["shade"],
                  text=original)
 
 
@@ -361,7 +375,7 @@ def _anchor(rest: str, lex: Lexicon, original: str, m: re.Match,
 
 
 def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool = False) -> dict:
-    colour = size = spatial = None
+    colour = size = spatial = shade = None
     rank = 1
     nouns: list[str] = []
     colour_tokens: list[str] = []
@@ -378,6 +392,8 @@ def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool 
             pass
         elif w in _ORDINALS:
             rank = _ORDINALS[w]
+        elif w in _SHADES:
+            shade = _SHADES[w]
         elif w in _BIG:
             size = "big"
         elif w in _SMALL:
@@ -402,11 +418,12 @@ def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool 
             noun = last
             colour_tokens.pop()
             colour = lex.normalise_colour(colour_tokens[-1]) if colour_tokens else None
-    if not noun and colour is None and size is None and spatial is None and \
+    if not noun and colour is None and size is None and spatial is None and shade is None and \
             not (qualified and any(t in _WILDCARD_NOUNS for t in tokens)):
         raise QueryError(f"cannot parse {original!r}: no object named "
                          f"(say what it is, e.g. 'the plate' or 'the red one')")
-    return {"noun": noun, "colour": colour, "size": size, "spatial": spatial, "rank": rank}
+    return {"noun": noun, "colour": colour, "size": size, "spatial": spatial, "rank": rank,
+            "shade": shade}
 
 
 # --------------------------------------------------------------------------- resolving
@@ -536,6 +553,8 @@ class _Resolver:
             pool = self._size(q, pool)
             if not isinstance(pool, _Pool):
                 return pool
+        if q.shade is not None:
+            return self._shade(q, pool, cands)
         if q.spatial is not None and q.spatial.relation in SUPERLATIVES:
             return self._superlative(q, pool, cands)
         return self._single(q, pool)
@@ -679,6 +698,25 @@ class _Resolver:
                               if len(kept) == 1 else [])
         return pool.but(items=kept, notes=notes, adj=" ".join(p for p in (q.size, pool.adj) if p))
 
+    # -- shade
+    def _shade(self, q: Query, pool: _Pool, cands: list[Seen]) -> Resolution:
+        """The lightest or darkest of the pool by CIE L* of its mean colour."""
+        items = [c for c in pool.items if c.rgb is not None]
+        if not items:
+            return NotFound(cands, f"no colour measured for the {pool.plural()} to tell "
+                                   "light from dark")
+        light = q.shade == "light"
+        ordered = sorted(items, key=lambda c: -_lightness(c.rgb) if light else _lightness(c.rgb))
+        pick = ordered[0]
+        ties = [c for c in ordered[1:] if abs(_lightness(c.rgb) - _lightness(pick.rgb)) < _SHADE_TIE]
+        word = "lightest" if light else "darkest"
+        if ties:
+            tied = _left_to_right([pick] + ties)
+            return Ambiguous(tied, f"{pool.count(len(tied))} are about as {word.rstrip('est')}: "
+                                   + _join(c.where() for c in tied) + f"; {_hint(tied, self.lex)}")
+        return self._match(pick, pool, f"the {word} of {pool.count(len(items))} "
+                                       f"(L* {_lightness(pick.rgb):.0f})")
+
     # -- ordering
     def _superlative(self, q: Query, pool: _Pool, cands: list[Seen]) -> Resolution:
         sp = q.spatial
@@ -706,6 +744,10 @@ class _Resolver:
             key = lambda c: float(np.linalg.norm(c.xy - origin))  # noqa: E731
         elif rel == "farthest":
             key = lambda c: -float(np.linalg.norm(c.xy - origin))  # noqa: E731
+        elif rel == "topmost":
+            key = lambda c: -c.position_m[0]  # noqa: E731
+        elif rel == "bottommost":
+            key = lambda c: c.position_m[0]  # noqa: E731
         else:
             key = lambda c: -c.position_m[1]  # noqa: E731  (middle: left to right)
         ordered = sorted(items, key=key)
@@ -733,8 +775,9 @@ class _Resolver:
                                    + f"; {_hint(tied, self.lex)}")
         if n == 1:
             reason = f"the only {pool.label}"
-        elif rel in ("leftmost", "rightmost"):
-            side = "left" if rel == "leftmost" else "right"
+        elif rel in ("leftmost", "rightmost", "topmost", "bottommost"):
+            side = {"leftmost": "left", "rightmost": "right", "topmost": "top",
+                    "bottommost": "bottom"}[rel]
             which = rel if sp.rank == 1 else f"{_ORDINAL_WORDS[sp.rank - 1]} from the {side}"
             reason = f"the {which} of {pool.count(n)} (y = {pick.position_m[1]:+.2f} m)"
         elif rel == "middle":
@@ -768,6 +811,21 @@ class _Resolver:
         return Match(seen=c, score=round(float(min(1.0, pool.score(c))), 4), reason=text)
 
 
+_SHADE_TIE = 5.0
+"""Lightnesses within this many CIE L* units are a tie: about the just-noticeable
+difference of side-by-side colours (CIE L* is built so that 1 unit is roughly one;
+a few units under uneven light)."""
+
+
+def _lightness(rgb) -> float:
+    """CIE L* (0 black .. 100 white) of an sRGB colour, 0-255 channels (IEC 61966-2-1
+    linearisation, Rec. 709 luminance weights, CIE 1976 L*)."""
+    c = np.asarray(rgb, dtype=float) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    y = float(lin @ np.array([0.2126, 0.7152, 0.0722]))
+    return 116.0 * y ** (1 / 3) - 16.0 if y > 0.008856 else 903.3 * y
+
+
 def _join(parts) -> str:
     """"a", "a and b", "a, b and c"."""
     parts = list(parts)
@@ -776,7 +834,8 @@ def _join(parts) -> str:
 
 def _axis_word(rel: str) -> str:
     return {"leftmost": "far left", "rightmost": "far right", "nearest": "near",
-            "farthest": "far", "middle": "central"}[rel]
+            "farthest": "far", "middle": "central", "topmost": "far up the table",
+            "bottommost": "far down the table"}[rel]
 
 
 def _hint(tied: Sequence[Seen], lex: Lexicon) -> str:

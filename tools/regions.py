@@ -107,3 +107,9 @@ def workspace_of(ctx: Any) -> Workspace:
     """The workspace a tool context carries (``ctx.workspace``), else the default."""
     ws = getattr(ctx, "workspace", None)
     return ws if isinstance(ws, Workspace) else default_workspace()
+
+
+def in_region(xy, name: str, ws: Optional[Workspace] = None) -> bool:
+    """Whether the point ``xy`` (F_b, metres) lies in the named region of ``ws``."""
+    (x0, x1), (y0, y1) = region_box(name, ws)
+    return bool(x0 <= float(xy[0]) <= x1 and y0 <= float(xy[1]) <= y1)

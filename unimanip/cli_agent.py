@@ -189,6 +189,13 @@ def run(command: Optional[str] = typer.Argument(
     from unimanip.agent.config import AgentConfig
     from unimanip.sim.agent_episode import run_agent_episode
 
+    if command is not None and brain == "rule":
+        # What the text alone refuses is refused before a world is built or scanned.
+        from unimanip.agent.brains.rule import RuleBrain
+
+        refusal = RuleBrain().read_text(command)
+        if refusal:
+            raise UniManipError(f"refused: {refusal}")
     sc = scene_for(command, scene)
     acfg = AgentConfig.for_variant(variant, seed=seed, memory=memory)
     brain_kwargs = {}

@@ -14,8 +14,8 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from unimanip.cli import (EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, app, err, out,
-                          user_errors)
+from unimanip.cli import (EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, _brain_names, app,
+                          at_least, between, err, not_blank, one_of, out, user_errors)
 from unimanip.errors import UniManipError
 
 
@@ -27,35 +27,53 @@ def _pct(x: float) -> str:
 @user_errors
 def eval_prompts(
         brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf, or "
-                                  "a plugin."),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL."),
+                                  "a plugin.", callback=one_of(_brain_names, "brain")),
+        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
+                                                callback=not_blank(
+                                                    "give the server's base URL, e.g. "
+                                                    "http://localhost:8000/v1")),
         brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model "
-                                                  "path."),
+                                                  "path.",
+                                                  callback=not_blank("give a model name or "
+                                                                     "path")),
         prompts: Optional[Path] = typer.Option(None, "--prompts", help="Folder with "
                                                "plan_cases.jsonl (or the .jsonl file); "
-                                               "default: the packaged dataset."),
+                                               "default: the packaged dataset.", exists=True),
         family: Optional[list[str]] = typer.Option(None, "--family", help="Only this family "
-                                                   "(or prefix, e.g. 'refuse'); repeatable."),
-        limit: Optional[int] = typer.Option(None, "--limit", min=1, help="At most N cases, "
-                                            "spread over the families."),
-        retries: int = typer.Option(0, min=0, max=10, help="Re-ask with the validation error "
-                                    "this many times, as the agent does (default 0: first "
-                                    "answers)."),
+                                                   "(or prefix, e.g. 'refuse'); repeatable.",
+                                                   callback=not_blank(
+                                                       "give a family or a prefix, e.g. "
+                                                       "'refuse'")),
+        split: str = typer.Option("all", "--split", help="main (the cases to tune on), "
+                                  "heldout (never tuned on) or all (both, scored apart).",
+                                  callback=one_of(lambda: ("main", "heldout", "all"),
+                                                  "split")),
+        limit: Optional[int] = typer.Option(None, "--limit", help="At most N cases (>= 1), "
+                                            "spread over the families.",
+                                            callback=at_least(1, "the number of cases")),
+        retries: int = typer.Option(0, help="Re-ask with the validation error "
+                                    "this many times (0..10), as the agent does (default 0: "
+                                    "first answers).",
+                                    callback=between(0, 10, "the number of retries")),
         min_exact: Optional[float] = typer.Option(None, help="Exit 1 if the exact-match rate "
-                                                  "is below this fraction (0..1)."),
+                                                  "is below this fraction (0..1).",
+                                                  callback=between(0.0, 1.0, "the exact-match "
+                                                                   "fraction")),
         failures: bool = typer.Option(False, "--failures", help="List every case that is not "
                                       "an exact match, with why."),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON summary object.")
 ) -> None:
     """Score a brain's plans on the prompt-harness dataset (no simulator): exact ops,
-    grounding and refusals, per command family."""
+    grounding and refusals, per split (main, heldout) and command family."""
     from unimanip.agent.brains.registry import get_brain
     from unimanip.agent.harness import default_cases_dir, evaluate, load_cases
 
     if min_exact is not None and not 0.0 <= min_exact <= 1.0:
         raise UniManipError(f"--min-exact is a fraction in [0, 1], got {min_exact}")
     source = prompts if prompts is not None else default_cases_dir()
-    cases = load_cases(source, family=family or None, limit=limit)
+    if split not in ("main", "heldout", "all"):
+        raise UniManipError(f"--split is main, heldout or all, got {split!r}")
+    cases = load_cases(source, family=family or None, limit=limit, split=split)
     brain_kwargs = {}
     if brain == "openai":
         brain_kwargs = {k: v for k, v in (("base_url", brain_url), ("model", brain_model)) if v}
@@ -80,17 +98,22 @@ def eval_prompts(
     if as_json:
         print(json.dumps(summary, indent=1))
     else:
-        table = Table(title=f"prompt harness: brain {brain}, {summary['cases']} cases "
-                            f"({source})")
-        for col in ("family", "cases", "exact", "grounding", "refusal", "invalid"):
-            table.add_column(col, justify="left" if col == "family" else "right")
-        for fam, s in summary["families"].items():
-            table.add_row(fam, str(s["cases"]), _pct(s["exact"]), _pct(s["grounding"]),
-                          _pct(s["refusal"]), str(s["invalid"]))
-        table.add_row("[bold]all[/]", str(summary["cases"]), _pct(summary["exact"]),
-                      _pct(summary["grounding"]), _pct(summary["refusal"]),
-                      str(summary["invalid"]))
-        out.print(table)
+        for name, sp in summary["splits"].items():
+            table = Table(title=f"prompt harness: brain {brain}, split {name}, {sp['cases']} "
+                                f"cases ({source})")
+            for col in ("family", "cases", "exact", "grounding", "refusal", "invalid"):
+                table.add_column(col, justify="left" if col == "family" else "right")
+            for fam, s in sp["families"].items():
+                table.add_row(fam, str(s["cases"]), _pct(s["exact"]), _pct(s["grounding"]),
+                              _pct(s["refusal"]), str(s["invalid"]))
+            table.add_row(f"[bold]{name}[/]", str(sp["cases"]), _pct(sp["exact"]),
+                          _pct(sp["grounding"]), _pct(sp["refusal"]), str(sp["invalid"]))
+            out.print(table)
+        if len(summary["splits"]) > 1:
+            out.print(f"all splits: {summary['cases']} cases, exact {_pct(summary['exact'])}, "
+                      f"grounding {_pct(summary['grounding'])}, refusal "
+                      f"{_pct(summary['refusal'])}, invalid {summary['invalid']}",
+                      highlight=False)
         if failures:
             for f in summary["failures"]:
                 out.print(f"[red]{f['id']}[/] {f['command']!r}: {f['reason']}", highlight=False)

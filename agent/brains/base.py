@@ -69,6 +69,9 @@ class PlanRequest:
     (:class:`unimanip.tools.skills.limits.RobotLimits`); None: the A1's. A brain that
     builds skill ops itself (the ``rule`` brain) passes them on; skill calls in a plan
     are expanded by the agent with them anyway."""
+    workspace: Optional[Any] = None
+    """The table box named regions split (:class:`unimanip.tools.regions.Workspace`, a
+    task parameter); None: :func:`unimanip.tools.regions.default_workspace`."""
 
 
 @dataclass
@@ -111,3 +114,7 @@ class Brain(Protocol):
     def verify(self, request: VerifyRequest) -> Verdict: ...
 
     def reflect(self, request: ReflectRequest) -> Reflection: ...
+
+    # Optional: ``read_text(command) -> Optional[str]``, the refusal the text alone
+    # decides; the agent then skips the scan (the rule brain has it; a model brain,
+    # which reads the scene with the text, need not).

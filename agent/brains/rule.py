@@ -61,6 +61,14 @@ class RuleBrain:
 
     # -- plan ----------------------------------------------------------------------------
 
+    def read_text(self, command: str) -> Optional[str]:
+        """The refusal the text alone decides (before any scan), or None."""
+        try:
+            parse(command)
+        except LanguageError as exc:
+            return str(exc)
+        return None
+
     def plan(self, request: PlanRequest) -> Plan:
         """The command language (:mod:`unimanip.agent.language`): the text to a typed
         command, then its references resolved on the SOSG and compiled into skill ops
@@ -72,7 +80,7 @@ class RuleBrain:
             return Plan(refusal=str(exc))
         try:
             out = compile_command(cmd, request.sosg, request.gripper_max_width_m,
-                                  request.robot_limits)
+                                  request.robot_limits, request.workspace)
         except Refusal as exc:
             return Plan(refusal=str(exc), missing=exc.missing)
         steps = "; ".join(f"{s.action.value} {s.objects.text or s.objects.phrase}" for s in cmd.steps)

@@ -33,7 +33,7 @@ LIGHT_WORDS = ("light", "lights", "lamp", "led", "led light", "leds", "bulb")
 class Refusal(Exception):
     """The command cannot be done on this scene graph; ``missing``: phrases that matched
     nothing (the agent may look again), ``kind``: ``not_found``, ``ambiguous``,
-    ``impossible``."""
+    ``impossible`` or ``pronoun`` ("it" with nothing before it)."""
 
     def __init__(self, message: str, kind: str = "impossible",
                  missing: Sequence[str] = ()) -> None:
@@ -56,8 +56,10 @@ class _Mention:
 
 
 class _Compiler:
-    def __init__(self, sosg: SOSG, gripper_max_width_m: float, limits=None) -> None:
+    def __init__(self, sosg: SOSG, gripper_max_width_m: float, limits=None,
+                 workspace=None) -> None:
         self.sosg = sosg
+        self.workspace = workspace
         self.nodes = {n.id: n for n in sosg.nodes()}
         self.seen = [seen_of(n) for n in self.nodes.values()]
         self.width = gripper_max_width_m
@@ -176,7 +178,7 @@ class _Compiler:
             for m in reversed(pool):
                 if m.role == "object":
                     return m.nodes
-        raise Refusal(f"{ref.text!r} refers to nothing before it", "impossible")
+        raise Refusal(f"{ref.text!r} refers to nothing before it", "pronoun")
 
     def _fits(self, phrase: str, node: Node) -> bool:
         try:
@@ -191,7 +193,7 @@ class _Compiler:
             return phrase
         prev = next((m.nodes for m in reversed(self.mentions) if m.role == "object"), None)
         if not prev:
-            raise Refusal(f"'{phrase}': 'it' refers to nothing before it")
+            raise Refusal(f"'{phrase}': 'it' refers to nothing before it", "pronoun")
         return re.sub(r"\b(?:it|them)\b", prev[0].id, phrase)
 
     def _seen_list(self) -> str:
@@ -321,12 +323,13 @@ class _Compiler:
         if region.startswith("corner:"):
             anchor = self.nodes_of(dest.ref, "anchor", step)[0]
             self.mentions.append(_Mention([anchor], "anchor"))
-            region = corner_by(anchor.position_m[:2], region.split(":")[1])
+            region = corner_by(anchor.position_m[:2], region.split(":")[1], self.workspace)
             self.notes.append(f"the corner {dest.region.split(':')[1]} to {anchor.id}: {region}")
         for n in objects:
             self._grasp(n, step)
             self.ops.append(Op(tool="move_to", args={"release": True, "region": region},
-                               expect=[Expect(kind=ExpectKind.RELEASED)],
+                               expect=[Expect(kind=ExpectKind.AT, subject=n.id, region=region),
+                                       Expect(kind=ExpectKind.RELEASED)],
                                why=f"put {n.id} in the {region.replace('_', ' ')} of the table"))
             self.held = None
 
@@ -398,7 +401,8 @@ class _Compiler:
         x, y = (float(v) for v in self.origin[n.id][:2])
         self.ops.append(Op(tool="move_to", args={"release": True, "point_m": [round(x, 4),
                                                                               round(y, 4)]},
-                           expect=[Expect(kind=ExpectKind.RELEASED)],
+                           expect=[Expect(kind=ExpectKind.AT, subject=n.id, point_m=(x, y)),
+                                   Expect(kind=ExpectKind.RELEASED)],
                            why=f"put {n.id} back where it was"))
         self.held = None
 
@@ -472,6 +476,24 @@ class _Compiler:
             self._place(n, t, Destination(dest.relation, None), step)
 
 
+def merge_pick_and_place(steps: Sequence[Step]) -> list[Step]:
+    """"pick up all the blocks left of the bowl and place them on the bottom side": a pick
+    whose objects the next step moves ("it", "them") is that step's grasp, so the two are
+    one pick-and-place per object (the gripper holds one object at a time)."""
+    out: list[Step] = []
+    for s in steps:
+        prev = out[-1] if out else None
+        if prev is not None and prev.action is Action.PICK and s.action in (
+                Action.PLACE, Action.INSERT, Action.POUR, Action.STACK) and \
+                s.objects.quantifier is Quantifier.IT and \
+                s.objects.phrase in ("it", "them", "those", "these", "that", "this"):
+            out[-1] = Step(s.action, prev.objects, s.destination, f"{prev.text}, {s.text}",
+                           s.verb, s.verb_note or prev.verb_note, s.alternatives)
+            continue
+        out.append(s)
+    return out
+
+
 def _rests_on(top: Node, below: Node) -> bool:
     d = float(np.linalg.norm(top.position_m[:2] - below.position_m[:2]))
     r = float(max(below.kinematic.extents_m[:2])) / 2
@@ -506,14 +528,18 @@ def corner_by(xy: np.ndarray, order: str, workspace=None) -> str:
 
 
 def compile_command(cmd: Command, sosg: SOSG, gripper_max_width_m: float = 0.06,
-                    limits=None) -> Compiled:
-    """The ops of ``cmd`` on ``sosg``; :class:`Refusal` when it cannot be done."""
-    c = _Compiler(sosg, gripper_max_width_m, limits)
+                    limits=None, workspace=None) -> Compiled:
+    """The ops of ``cmd`` on ``sosg``; :class:`Refusal` when it cannot be done.
+    ``limits``: the robot's (``RobotLimits``, default the A1's); ``workspace``: the table
+    box regions split (default :func:`unimanip.tools.regions.default_workspace`)."""
+    c = _Compiler(sosg, gripper_max_width_m, limits, workspace)
     absent: list[Refusal] = []
-    for step in cmd.steps:
+    for step in merge_pick_and_place(cmd.steps):
         try:
             c.step(step)
         except Refusal as exc:
+            if absent and exc.kind == "pronoun":
+                continue   # "it" had nothing to refer to because that was not found
             if exc.kind != "not_found":
                 raise
             # Go on: every missing object is named at once (the agent may look again

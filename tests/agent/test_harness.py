@@ -12,13 +12,16 @@ import pytest
 
 from unimanip.agent.brains.base import BrainError, BrainOutputError
 from unimanip.agent.brains.rule import RuleBrain
-from unimanip.agent.harness import (Case, default_cases_dir, evaluate, load_cases,
-                                    registered_tools, score_case)
+from unimanip.agent.harness import (Case, _parse_args, default_cases_dir, evaluate,
+                                    load_cases, registered_tools, score_case)
 from unimanip.agent.ops import Op, Plan
 
 FAMILIES = {"place", "place_near", "pick", "sequence", "sort", "insert", "pour", "press",
             "drawer", "recipe", "refuse_missing", "refuse_ambiguous", "refuse_too_big",
-            "refuse_nonsense"}
+            "refuse_nonsense", "external_cliport", "external_cap", "external_vima",
+            "external_calvin", "wrapper", "synonym", "word_order", "negation", "quantifier",
+            "indefinite", "ordinal", "spatial_ref", "spatial_dest", "coreference", "typo",
+            "correspondence", "stack", "category", "refuse_unknown_word"}
 
 
 @pytest.fixture(autouse=True)
@@ -76,20 +79,22 @@ def _ops(*specs) -> Plan:
 
 
 def test_dataset_covers_every_family_with_enough_cases(cases, tools):
-    assert len(cases) >= 150
+    assert len(cases) >= 600
     per_family = Counter(c.family for c in cases)
     assert set(per_family) == FAMILIES
-    assert min(per_family.values()) >= 8, per_family
+    assert min(per_family.values()) >= 10, per_family
     assert len({c.id for c in cases}) == len(cases)
-    assert len({c.command for c in cases}) >= 120  # phrasing variety
+    assert len({c.command for c in cases}) >= 500  # phrasing variety
     for c in cases:
         g = c.graph()
         present = {n.id for n in g.nodes()}
         assert c.expects_refusal != bool(c.expected_ops), c.id
         for op in c.expected_ops:
-            args = tools[op["tool"]].parse(op["args"])
+            # the tool's schema, or the region / side-relation args the scorer tolerates
+            args = _parse_args(op["tool"], op["args"], tools)
             if op["tool"] == "move_to":
-                assert args.node in present, c.id
+                assert args["node"] in present or (args["node"] is None and args["region"]), c.id
+                assert set(op.get("accept", {}).get("node", [])) <= present, c.id
         if c.expects_refusal:
             assert isinstance(c.expected["missing"], list)
 
@@ -293,10 +298,17 @@ def test_cli_eval_prompts_json_summary():
     p = _cli("eval-prompts", "--brain", "rule", "--json")
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
-    assert s["brain"] == "rule" and s["cases"] >= 150
+    assert s["brain"] == "rule" and s["cases"] >= 750
     assert set(s["families"]) == FAMILIES
-    assert s["families"]["place"]["exact"] >= 0.9
+    # both splits by default, each with its own rates per family
+    assert list(s["splits"]) == ["main", "heldout"]
+    main, held = s["splits"]["main"], s["splits"]["heldout"]
+    assert main["cases"] >= 600 and held["cases"] >= 150
+    assert main["cases"] + held["cases"] == s["cases"]
+    assert set(main["families"]) == FAMILIES and set(held["families"]) == FAMILIES
+    assert main["families"]["place"]["exact"] >= 0.9
     assert 0.0 <= s["exact"] <= 1.0 and isinstance(s["failures"], list)
+    assert {f["split"] for f in s["failures"]} <= {"main", "heldout"}
 
 
 def test_cli_bad_input_and_threshold(tmp_path):
