@@ -24,7 +24,8 @@ from unimanip.agent.ops import Expect, ExpectKind, Op
 from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.perception.grounding import seen_of
 from unimanip.perception.lexicon import default_lexicon
-from unimanip.perception.query import Ambiguous, Match, NotFound, QueryError, resolve, select
+from unimanip.perception.query import (Ambiguous, Match, NotFound, QueryError, parse_query,
+                                       resolve, select)
 
 LIGHT_WORDS = ("light", "lights", "lamp", "led", "led light", "leds", "bulb")
 """What "turn on the ..." may name that is switched by a button rather than grasped."""
@@ -66,6 +67,8 @@ class _Compiler:
         self.limits = limits
         self.lex = default_lexicon()
         self.mentions: list[_Mention] = []
+        self.phrases: list[tuple[str, str]] = []
+        """(role, phrase) of every phrase read so far, for "one" anaphora."""
         self.notes: list[str] = []
         self.origin: dict[str, np.ndarray] = {n.id: n.position_m.copy() for n in self.nodes.values()}
         self.held: Optional[str] = None
@@ -80,8 +83,9 @@ class _Compiler:
                 out += [n for n in self.nodes_of(part, role, step, avoid) if n not in out]
             return out
         if ref.quantifier is Quantifier.IT:
-            return self._pronoun(ref, role)
-        phrase = self._bind_pronouns(ref.phrase)
+            return self._pronoun(ref, role, _fits_action(step.action) if role == "object" else None)
+        phrase = self._bind_pronouns(self._one_anaphora(ref.phrase, role))
+        self.phrases.append((role, phrase))
         if ref.quantifier is Quantifier.THE and not ref.exclude and ref.same_colour_as is None:
             return [self._the(phrase, ref)]
         items = self._select(phrase, ref, role)
@@ -155,7 +159,7 @@ class _Compiler:
         return [self.nodes[s.id] for s in res.items] if hasattr(res, "items") else \
             [self.nodes[s.id] for s in getattr(res, "candidates", [])]
 
-    def _pronoun(self, ref: Ref, role: str) -> list[Node]:
+    def _pronoun(self, ref: Ref, role: str, want=None) -> list[Node]:
         """"it" / "them": the previous step's objects; as a destination, the latest
         mention that is not what this step moves; "the same bowl": the latest mention
         of a bowl."""
@@ -168,6 +172,18 @@ class _Compiler:
             raise Refusal(f"{ref.text!r}: no {ref.phrase} was named before", "not_found",
                           [ref.phrase])
         pool = self.mentions
+        if ref.phrase == "there":
+            for m in reversed(pool):
+                if m.role == "dest":
+                    return m.nodes[:1]
+            raise Refusal(f"{ref.text!r}: no place was named before", "pronoun")
+        if want is not None:
+            # "open the drawer, put the apple in it, then close it": the latest mention
+            # the action can apply to.
+            for m in reversed(pool):
+                fit = [n for n in m.nodes if want(n)]
+                if fit:
+                    return fit
         if role == "dest":
             current = self.mentions[-1].nodes if self.mentions and \
                 self.mentions[-1].role == "object" else []
@@ -179,6 +195,28 @@ class _Compiler:
                 if m.role == "object":
                     return m.nodes
         raise Refusal(f"{ref.text!r} refers to nothing before it", "pronoun")
+
+    def _one_anaphora(self, phrase: str, role: str) -> str:
+        """"the right one", "the blue one": "one" stands for the noun of the previous
+        phrase of the same role ("put the left red cube in the bowl and the right one in
+        the basket": the right red cube)."""
+        words = phrase.split()
+        if not words or words[-1] not in ("one", "ones") or len(words) < 2:
+            return phrase
+        prev = next((p for r, p in reversed(self.phrases) if r == role), None) or \
+            next((p for r, p in reversed(self.phrases)), None)
+        if prev is None:
+            return phrase
+        try:
+            q = parse_query(prev, self.lex)
+        except QueryError:
+            return phrase
+        if not q.noun:
+            return phrase
+        new = words[:-1]
+        has_colour = any(self.lex.normalise_colour(w) for w in new)
+        colour = [q.colour] if q.colour and not has_colour else []
+        return " ".join(new + colour + [q.noun])
 
     def _fits(self, phrase: str, node: Node) -> bool:
         try:
@@ -474,6 +512,17 @@ class _Compiler:
         self.mentions.append(_Mention([t for _, t in pairs], "dest"))
         for n, t in pairs:
             self._place(n, t, Destination(dest.relation, None), step)
+
+
+def _fits_action(action: Action):
+    """What "it" can be for an action: a drawer for open/close, a button for press."""
+    from unimanip.tools.skills.drawer import handle_of
+
+    if action in (Action.OPEN, Action.CLOSE, Action.PULL):
+        return lambda n: handle_of(n) is not None
+    if action in (Action.PRESS, Action.PUSH):
+        return lambda n: n.role is Role.FIXTURE or "button" in n.category
+    return None
 
 
 def merge_pick_and_place(steps: Sequence[Step]) -> list[Step]:

@@ -56,7 +56,8 @@ REGIONS = ("top_left", "top_center", "top_right", "middle_left", "center", "midd
 
 _NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
             "nine": 9, "ten": 10}
-_PRONOUNS = {"it", "them", "that", "this", "those", "these", "that one", "this one", "it all"}
+_PRONOUNS = {"it", "them", "that", "this", "those", "these", "that one", "this one", "it all",
+             "there"}
 _FUNCTION = {"the", "a", "an", "and", "or", "of", "to", "in", "on", "at", "by", "with", "from",
              "into", "onto", "it", "them", "that", "this", "these", "those", "is", "are", "was",
              "were", "be", "all", "every", "each", "both", "any", "some", "one", "ones", "then",
@@ -160,7 +161,8 @@ def parse(text: str, lexicon: Optional[Lexicon] = None) -> Command:
     notes: list[str] = []
     if ":" in t:  # "prepare breakfast: put ..." -- a title is not an action
         title, rest = t.split(":", 1)
-        if rest.strip() and _verb_at(title.strip().split()) is None:
+        if rest.strip() and _verb_at(title.strip().split()) is None and \
+                not re.match(r"(?:the|a|an|this|that)\b", title.strip()):
             t = rest.strip()
     t, dropped = strip_wrappers(t)
     if dropped:
@@ -187,6 +189,13 @@ def _rewrite(t: str) -> str:
     t = re.sub(r"\bpreviously\b|\boriginally\b|\binitially\b|\bat first\b", " ", t)
     t = re.sub(r"\bthat\s+(?:is|are|was|were)\s+located\b|\blocated\b", " ", t)
     t = re.sub(r"\bone\s+by\s+one\b|\bone\s+at\s+a\s+time\b", " ", t)
+    # Words that repeat or stress what the sentence already says.
+    t = re.sub(r"\s+(?:too|as\s+well|also|again)(?=\s*(?:,|$|\.|;|\bthen\b|\band\b))", " ", t)
+    t = re.sub(r"\b(?:also|then also)\s+(?=(?:%s)\b)" % _VERB_ALT, "", t)
+    t = re.sub(r"\s+down(?=\s+(?:on|in|into|onto|at|next|beside|near|by|to)\b)", "", t)
+    # Word order: the destination first ("into the bowl, put the orange"), the object
+    # as the subject ("the apple goes on the plate"), a topic ("the carrot, put it ...").
+    t = _reorder(t)
     # "put the blocks on top of each other", "pile the cubes into a tower": a stack.
     t = re.sub(r"^(?:put|place|set|stack|pile|arrange)\s+(.+?)\s+(?:on\s+top\s+of|on|onto)\s+"
                r"(?:each\s+other|one\s+another)$", r"stack \1", t)
@@ -198,6 +207,37 @@ def _rewrite(t: str) -> str:
                r"\s+matching\s+(?:their|its)\s+colou?rs?\b|\s+of\s+(?:their|its)\s+(?:own\s+)?"
                r"colou?rs?\b", " with matching colors", t)
     return " ".join(t.split())
+
+
+_REL_LEAD = r"(?:into|in|inside|onto|on\s+top\s+of|on|next\s+to|beside|near|to\s+the\s+(?:left|right)\s+of|in\s+front\s+of|behind)"
+_GOES = r"(?:goes|go|should\s+go|must\s+go|needs\s+to\s+go|has\s+to\s+go|belongs|should\s+be|" \
+        r"must\s+be|needs\s+to\s+be|has\s+to\s+be|is\s+to\s+go|ought\s+to\s+be|will\s+go)"
+
+
+def _reorder(t: str) -> str:
+    """Other word orders into VERB OBJECT REL DESTINATION."""
+    v = _VERB_ALT
+    # "into the bowl, put the orange" / "in the drawer put the yellow cube"
+    m = re.fullmatch(rf"({_REL_LEAD}\s+.+?)\s*,?\s+((?:{v})\b)\s+(.+)", t)
+    if m and not re.match(rf"(?:{v})\b", t):
+        return f"{m.group(2)} {m.group(3)} {m.group(1)}"
+    # "into the blue bowl with the red block"
+    m = re.fullmatch(rf"({_REL_LEAD}\s+.+?)\s+with\s+(.+)", t)
+    if m and not re.match(rf"(?:{v})\b", t):
+        return f"put {m.group(2)} {m.group(1)}"
+    # "put in the basket the eggplant": the object after the destination
+    m = re.fullmatch(rf"((?:{v}))\s+({_REL_LEAD})\s+(the\s+\w+(?:\s+\w+)?)\s+((?:the|a|an|all)\s+.+)", t)
+    if m:
+        return f"{m.group(1)} {m.group(4)} {m.group(2)} {m.group(3)}"
+    # "the apple goes on the plate", "the pepper needs to be on the plate"
+    m = re.fullmatch(rf"(.+?)\s+{_GOES}\s+({_REL_LEAD}\s+.+)", t)
+    if m and not re.match(rf"(?:{v})\b", t):
+        return f"put {m.group(1)} {m.group(2)}"
+    # "the carrot, put it on the right plate" / "the blue cube : put it in the basket"
+    m = re.fullmatch(rf"((?:the|a|an)\s+[^,:]+?)\s*[,:]\s*((?:{v}))\s+(?:it|them)\b(.*)", t)
+    if m:
+        return f"{m.group(2)} {m.group(1)}{m.group(3)}"
+    return t
 
 
 # --------------------------------------------------------------------------- clauses
@@ -263,8 +303,29 @@ def _clause(text: str, before: list[Step], lex: Lexicon) -> list[Step]:
                 return [replace(s, verb_note=f"to {p_action.value.replace('_', ' ')} "
                                               f"{p_rest}") for s in steps]
             return _frame(p_action, p_hit[0], p_rest, before, lex, text)
-    steps = _frame(action, verb, rest, before, lex, text)
+    steps = _conjoined(action, verb, rest, before, lex, text) or \
+        _frame(action, verb, rest, before, lex, text)
     return [replace(s, verb_note=note) for s in steps] if note else steps
+
+
+def _conjoined(action: Action, verb: str, rest: str, before: list[Step], lex: Lexicon,
+               text: str) -> Optional[list[Step]]:
+    """"put the apples in the bowl and the cubes in the basket": one verb, several
+    object-destination pairs, split where both sides are whole placements."""
+    if action not in (Action.PLACE, Action.INSERT, Action.STACK):
+        return None
+    for m in re.finditer(r"\s*,\s*(?:and\s+)?|\s+and\s+", rest):
+        left, right = rest[:m.start()].strip(), rest[m.end():].strip()
+        if not left or not right:
+            continue
+        try:
+            if _destination_splits(left, lex) and _destination_splits(right, lex):
+                head = _frame(action, verb, left, before, lex, text)
+                return head + (_conjoined(action, verb, right, before + head, lex, text) or
+                               _frame(action, verb, right, before + head, lex, text))
+        except LanguageError:
+            continue
+    return None
 
 
 def _particle(action: Action, verb: str, rest: str) -> tuple[Action, str]:
@@ -289,7 +350,17 @@ def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexico
         splits = [_pour_split(rest, lex)] if action is Action.POUR else \
             _destination_splits(rest, lex)
         splits = [sp for sp in splits if sp is not None]
+        there = re.fullmatch(r"(.+?)\s+(?:over\s+)?there", rest)
+        if not splits and there and _objectish(there.group(1)):
+            # "put the cube there": where the last thing went.
+            splits = [(there.group(1), Destination("to", Ref("there", Quantifier.IT,
+                                                              text="there")))]
         split = splits[0] if splits else None
+        if split is None and action is Action.PLACE and verb in ("take", "get", "bring",
+                                                                  "fetch", "carry", "move"):
+            # "take the cube and drop it in the bowl": taking with no place is picking up.
+            return _frame(Action.PICK, verb, rest, before, lex, text) if verb != "move" else \
+                _raise_where(text, verb, rest)
         if split is None:
             if action is Action.STACK:
                 return [Step(Action.STACK, _with_exclusion(_one_set(_refs(rest, lex), rest),
@@ -321,6 +392,11 @@ def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexico
     raise LanguageError("unparsed", f"cannot read {text!r}", ())
 
 
+def _raise_where(text: str, verb: str, rest: str):
+    raise LanguageError("unparsed", f"cannot read {text!r}: {verb} {rest!r} where? say e.g. "
+                        f"'{verb} the apple to the bowl'", tuple(rest.split()[-1:]))
+
+
 def _placement(action: Action, x: str, dest: Destination, trailing_not: Optional[Ref],
                verb: str, text: str, lex: Lexicon) -> list[Step]:
     objs = _refs(x, lex)
@@ -337,7 +413,11 @@ def _placement(action: Action, x: str, dest: Destination, trailing_not: Optional
 
 
 def _trailing_exclusion(rest: str, lex: Lexicon) -> tuple[str, Optional[Ref]]:
-    """"put the strawberry on the green plate, not the apple": the trailing exclusion."""
+    """"put the strawberry on the green plate, not the apple": the trailing exclusion;
+    "put the orange, not the apple, in the bowl": the same between commas."""
+    m = re.search(r"\s*,\s*(?:and\s+|but\s+)?not\s+(?P<x>(?:the|a|an|any)\s+[^,]+?)\s*,\s*", rest)
+    if m and m.start() > 0:
+        return (rest[:m.start()] + " " + rest[m.end():]).strip(), _ref(m.group("x"), lex)
     m = re.search(r"\s*,?\s+(?:and\s+|but\s+)?not\s+(?P<x>(?:the|a|an|any)\s+.+)$", rest)
     if m and m.start() > 0:
         return rest[:m.start()], _ref(m.group("x"), lex)
@@ -411,6 +491,12 @@ def _distance(m: re.Match) -> Optional[float]:
 
 
 def _destination(kind: str, m: re.Match, y: str, lex: Lexicon) -> Optional[Destination]:
+    y, negated = _dest_exclusion(y, lex)
+    if negated is not None:
+        dest = _destination(kind, m, y, lex)
+        if dest is None or dest.ref is None:
+            return dest
+        return replace(dest, ref=replace(dest.ref, exclude=dest.ref.exclude + (negated,)))
     region = _region(y) if kind in ("in", "on", "at", "to") else None
     if region is not None:
         return Destination("at", region=region)
@@ -418,6 +504,8 @@ def _destination(kind: str, m: re.Match, y: str, lex: Lexicon) -> Optional[Desti
     if corner and kind in ("in", "on", "at", "to"):
         order = "nearest" if corner.group("o") in ("closest", "nearest") else "farthest"
         return Destination("at", ref=_ref(corner.group("ref"), lex), region=f"corner:{order}")
+    if y in ("there", "over there", "in there", "the same place", "the same spot"):
+        return Destination(kind if kind != "to" else "to", Ref("there", Quantifier.IT, text=y))
     if not _objectish(y):
         return None
     if kind == "dir":
@@ -440,6 +528,15 @@ def _destination(kind: str, m: re.Match, y: str, lex: Lexicon) -> Optional[Desti
     if kind == "at":
         return None
     return Destination(kind, _ref(y, lex))
+
+
+def _dest_exclusion(y: str, lex: Lexicon) -> tuple[str, Optional[Ref]]:
+    """"any bowl except the middle one", "the bowl, not the plate" / "not on the plate"."""
+    m = re.search(r"\s*,?\s+(?:except(?:\s+for)?|but\s+not|other\s+than|not(?:\s+(?:in|on|into|"
+                  r"onto|to))?)\s+(?P<x>(?:the|a|an|any)\s+.+)$", y)
+    if m and m.start() > 0:
+        return y[:m.start()].strip(), _ref(m.group("x"), lex)
+    return y, None
 
 
 def _region(y: str) -> Optional[str]:
@@ -475,7 +572,7 @@ def _objectish(p: str) -> bool:
     words = p.split()
     return bool(words) and words[-1] not in (
         "the", "a", "an", "that", "is", "are", "of", "and", "closest", "nearest", "farthest",
-        "furthest", "located", "which", "was", "were", "from", "to", "one", "with", "same",
+        "furthest", "located", "which", "was", "were", "from", "to", "with", "same",
         "cm", "mm", "m", "not", "except", "but", "than", "next", "close", "in", "on", "into",
         "onto", "at", "by", "near")
 

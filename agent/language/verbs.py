@@ -31,7 +31,7 @@ VERBS: dict[str, Action] = {
     "deposit": Action.PLACE, "relocate": Action.PLACE, "shift": Action.PLACE,
     "sort": Action.PLACE, "load": Action.PLACE, "store": Action.PLACE, "stow": Action.PLACE,
     "leave": Action.PLACE, "arrange": Action.PLACE, "gather": Action.PLACE,
-    "collect": Action.PLACE, "stick": Action.PLACE, "park": Action.PLACE,
+    "collect": Action.PLACE, "park": Action.PLACE, "stick": Action.INSERT,
     # stacking
     "stack up": Action.STACK, "stack": Action.STACK, "pile up": Action.STACK,
     "pile": Action.STACK, "build a tower with": Action.STACK, "build a stack with": Action.STACK,

@@ -251,5 +251,5 @@ def test_a_light_is_switched_by_the_one_button():
 
 
 def test_missing_objects_are_all_named(fruit):
-    plan = _plan("put the pear in the bowl and the kiwi on the plate", fruit)
+    plan = _plan("put the hammer in the bowl and the kiwi on the plate", fruit)
     assert not plan.ops and len(plan.missing) == 2
