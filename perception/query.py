@@ -47,7 +47,8 @@ order the candidates (``nearest`` / ``farthest`` to an anchor, or to the robot w
 there is none)."""
 
 BINARY_RELATIONS = ("left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under")
-SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost")
+SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost",
+                "highest", "lowest")
 
 Size = Literal["big", "small"]
 
@@ -86,6 +87,8 @@ class Spatial:
             return f"{nth}from the {'top' if self.relation == 'topmost' else 'bottom'}"
         if self.relation == "middle":
             return "in the middle"
+        if self.relation in ("highest", "lowest"):
+            return "on top" if self.relation == "highest" else "at the bottom"
         base, prep = ("nearest", "to") if self.relation == "nearest" else ("farthest", "from")
         what = self.anchor.describe() if self.anchor else "robot"
         return f"{nth}{base} {prep} the {what}"
@@ -241,6 +244,9 @@ _PRE_SPATIAL = {
     "nearest": "nearest", "closest": "nearest", "front": "nearest",
     "farthest": "farthest", "furthest": "farthest", "back": "farthest", "rear": "farthest",
     "far": "farthest",
+    # "the top block": the one on top (of a stack), highest above the table.
+    "top": "highest", "uppermost": "highest", "highest": "highest",
+    "bottom": "lowest", "lowest": "lowest",
 }
 _ROBOT_WORDS = {"robot", "you", "me", "us", "camera", "arm", "gripper", "base", "yourself"}
 _FILLERS = re.compile(
@@ -582,7 +588,7 @@ class _Resolver:
                 scores = {id(c): c.category_confidence for c in items}
                 return self._colour(q, items, scores, _singular(q.noun), 1.0, notes, cands)
             m = self.lex.resolve_noun(q.noun, use_embedder=self.use_embedder)
-            if seen_cat is not None and (not m.matched or
+            if seen_cat is not None and (not m.matched or seen_cat == _singular(q.noun) or
                                          all(c.category != m.category for c in others)):
                 # A class the graph already holds (a learned detector's "pen holder", a
                 # "button" from a scene) is its own vocabulary, lexicon or not.
@@ -744,6 +750,10 @@ class _Resolver:
             key = lambda c: float(np.linalg.norm(c.xy - origin))  # noqa: E731
         elif rel == "farthest":
             key = lambda c: -float(np.linalg.norm(c.xy - origin))  # noqa: E731
+        elif rel == "highest":
+            key = lambda c: -c.position_m[2]  # noqa: E731
+        elif rel == "lowest":
+            key = lambda c: c.position_m[2]  # noqa: E731
         elif rel == "topmost":
             key = lambda c: -c.position_m[0]  # noqa: E731
         elif rel == "bottommost":
@@ -782,6 +792,8 @@ class _Resolver:
             reason = f"the {which} of {pool.count(n)} (y = {pick.position_m[1]:+.2f} m)"
         elif rel == "middle":
             reason = f"the middle one of {pool.count(n)} (y = {pick.position_m[1]:+.2f} m)"
+        elif rel in ("highest", "lowest"):
+            reason = f"the {rel} of {pool.count(n)} (z = {pick.position_m[2]:.2f} m)"
         else:
             dist = float(np.linalg.norm(pick.xy - origin))
             nth = "" if sp.rank == 1 else f"{_ORDINAL_WORDS[sp.rank - 1]} "
@@ -835,7 +847,7 @@ def _join(parts) -> str:
 def _axis_word(rel: str) -> str:
     return {"leftmost": "far left", "rightmost": "far right", "nearest": "near",
             "farthest": "far", "middle": "central", "topmost": "far up the table",
-            "bottommost": "far down the table"}[rel]
+            "bottommost": "far down the table", "highest": "high", "lowest": "low"}[rel]
 
 
 def _hint(tied: Sequence[Seen], lex: Lexicon) -> str:
@@ -880,11 +892,20 @@ def _relation_score(rel: str, t: Seen, a: Seen) -> float:
     raise ValueError(f"not a binary relation: {rel}")
 
 
+TALL_ANCHOR_M = 0.08
+"""An anchor at least this tall (a cabinet, a shelf unit) can hold things below its
+centre: "the block in the drawer" lies inside the cabinet's box, low down, metres."""
+
+
 def _inside(t: Seen, a: Seen) -> float:
     """Target ``t`` in or on anchor ``a``: within its footprint and above its centre."""
     dist = float(np.linalg.norm(t.xy - a.xy))
     r = a.radius_m + 0.01
-    if dist > r or t.position_m[2] <= a.position_m[2]:
+    top = a.position_m[2] + a.extents_m[2] / 2
+    # Above the anchor's centre (a bowl's contents), or inside a tall anchor's box below
+    # its top (a cabinet's drawer holds things lower than the cabinet's centre).
+    inside_tall = a.extents_m[2] >= TALL_ANCHOR_M and t.position_m[2] < top
+    if dist > r or (t.position_m[2] <= a.position_m[2] and not inside_tall):
         return 0.0
     return float(1.0 - 0.5 * dist / r)
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from unimanip.agent.language.ir import (Action, Command, Correspondence, Destination,
                                         Quantifier, Ref, Step)
+from unimanip.agent.language.parser import STATE_WORDS
 from unimanip.agent.ops import Expect, ExpectKind, Op
 from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.perception.grounding import seen_of
@@ -84,11 +85,25 @@ class _Compiler:
             return out
         if ref.quantifier is Quantifier.IT:
             return self._pronoun(ref, role, _fits_action(step.action) if role == "object" else None)
-        phrase = self._bind_pronouns(self._one_anaphora(ref.phrase, role))
+        words = ref.phrase.split()
+        state = next((STATE_WORDS[w] for w in words if w in STATE_WORDS), None)
+        other = any(w in ("other", "another") for w in words)
+        bare = " ".join(w for w in words if w not in STATE_WORDS and w not in ("other", "another"))
+        phrase = self._bind_pronouns(self._one_anaphora(bare, role))
         self.phrases.append((role, phrase))
-        if ref.quantifier is Quantifier.THE and not ref.exclude and ref.same_colour_as is None:
+        if ref.quantifier is Quantifier.THE and not ref.exclude and ref.same_colour_as is None \
+                and state is None and not other:
             return [self._the(phrase, ref)]
         items = self._select(phrase, ref, role)
+        if state is not None:
+            # "the open drawer": what perception saw of its handle's state.
+            from unimanip.tools.skills.drawer import handle_of
+            items = [n for n in items if handle_of(n) is not None and
+                     handle_of(n).state == state]
+        if other:
+            # "the other one": not the one(s) already named.
+            named = {n.id for m in self.mentions for n in m.nodes}
+            items = [n for n in items if n.id not in named]
         for ex in ref.exclude:
             gone = {n.id for n in self._excluded(ex)}
             items = [n for n in items if n.id not in gone]
@@ -128,6 +143,16 @@ class _Compiler:
         if isinstance(res, Match):
             return self.nodes[res.seen.id]
         if isinstance(res, Ambiguous):
+            # "pick up the red block, then put the block in the drawer": a definite that
+            # fits several objects but only one already named means that one.
+            tied = {s.id for s in res.candidates}
+            for m in reversed(self.mentions):
+                named = [n for n in m.nodes if n.id in tied]
+                if named:
+                    if len(named) == 1:
+                        self.notes.append(f"{ref.text!r}: {named[0].id}, the one named before")
+                        return named[0]
+                    break
             raise Refusal(f"{ref.text or phrase!r} is ambiguous: {res.why}", "ambiguous")
         if " of " in phrase:
             # "the slot of the pink box", "the handle of the drawer": the part's owner.
@@ -281,6 +306,11 @@ class _Compiler:
             for n in objects:
                 self._operate(a, n, step)
             return
+        if a is Action.FIND:
+            for n in objects:
+                x, y = n.position_m[:2]
+                self.notes.append(f"{n.id} is at ({x:.2f}, {y:.2f}) m")
+            return
         if a is Action.PICK:
             if len(objects) > 1:
                 raise Refusal(f"{step.text!r}: the gripper holds one object at a time "
@@ -424,6 +454,15 @@ class _Compiler:
             raise Refusal(f"{step.text!r}: no button or switch seen to turn the "
                           f"{phrase} {'on' if step.action is Action.TURN_ON else 'off'}",
                           "not_found", ["button"])
+        said = [b for b in buttons if b.semantic.context]
+        if said:
+            # What a button says it switches (its description) decides which light.
+            key = [w for w in phrase.split() if w not in ("light", "lights", "the")] or ["light"]
+            buttons = [b for b in said if all(w in b.semantic.context.lower() for w in key)]
+            if not buttons:
+                raise Refusal(f"{step.text!r}: no switch seen for the {phrase} (the buttons "
+                              "work: " + "; ".join(f"{b.id}: {b.semantic.context}" for b in said)
+                              + ")", "not_found", [phrase])
         if len(buttons) > 1:
             raise Refusal(f"{step.text!r} is ambiguous: {len(buttons)} buttons "
                           f"({', '.join(n.id for n in buttons)}); say which one works the "
@@ -433,9 +472,20 @@ class _Compiler:
         self._operate(Action.PRESS, buttons[0], step)
 
     def _put_back(self, n: Node, step: Step) -> None:
-        if self.held != n.id:
-            raise Refusal(f"{step.text!r}: {n.id} was not picked up in this command, so "
+        """Back where it was when the command began: into the container it was in, else
+        on that spot of the table. Grasped again first if it was already let go."""
+        moved = any(o.args.get("release") for o in self.ops) or self.held == n.id
+        if not moved:
+            raise Refusal(f"{step.text!r}: {n.id} has not been moved in this command, so "
                           "there is no 'back' to put it to")
+        self._grasp(n, step)
+        home = self._home(n)
+        if home is not None:
+            from unimanip.tools.skills.ops import release_op, resolve_relation
+            rel = resolve_relation("in", home)
+            self.ops.append(release_op(n, home, rel, why=f"put {n.id} back {rel} {home.id}"))
+            self.held = None
+            return
         x, y = (float(v) for v in self.origin[n.id][:2])
         self.ops.append(Op(tool="move_to", args={"release": True, "point_m": [round(x, 4),
                                                                               round(y, 4)]},
@@ -443,6 +493,15 @@ class _Compiler:
                                    Expect(kind=ExpectKind.RELEASED)],
                            why=f"put {n.id} back where it was"))
         self.held = None
+
+    def _home(self, n: Node) -> Optional[Node]:
+        """The container or surface ``n`` rested in or on when the command began."""
+        for rel in ("in", "on"):
+            for m in self.nodes.values():
+                if m.id != n.id and m.role in (Role.CONTAINER, Role.SUPPORT) and \
+                        any(r.value == rel for r in self.sosg.relation_between(n.id, m.id)):
+                    return m
+        return None
 
     def _stack(self, objects: list[Node], step: Step) -> None:
         from unimanip.tools.skills.ops import release_op

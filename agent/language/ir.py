@@ -31,6 +31,7 @@ class Action(str, Enum):
     TURN_ON = "turn_on"        # switch X on (a light: press the button that switches it)
     TURN_OFF = "turn_off"
     PUT_BACK = "put_back"      # put X back where it was picked up
+    FIND = "find"              # find X: say where it is (and make it "it" for what follows)
 
 
 class Quantifier(str, Enum):

@@ -71,7 +71,10 @@ _FUNCTION = {"the", "a", "an", "and", "or", "of", "to", "in", "on", "at", "by", 
              "north", "south", "east", "west", "big", "small", "large", "little", "biggest",
              "smallest", "largest", "second", "third", "fourth", "fifth", "last", "please",
              "apart", "excluding", "besides", "inside", "there", "where", "was", "lights",
-             "light", "lamp", "led", "handle", "door", "texture", "shade", "row", "half"}
+             "light", "lamp", "led", "handle", "door", "texture", "shade", "row", "half",
+             "your", "my", "our", "you", "me", "us", "yourself", "i", "we", "between",
+             "open", "closed", "shut", "other", "another", "find", "locate", "after", "before",
+             "then", "when", "once", "second", "first", "last", "lightest", "darkest"}
 
 _SEPARATOR_WORDS = r"(?:and then|and after that|after that|afterwards|afterward|then|finally|" \
                    r"and finally|lastly|next(?=\s*,))"
@@ -161,9 +164,13 @@ def parse(text: str, lexicon: Optional[Lexicon] = None) -> Command:
     notes: list[str] = []
     if ":" in t:  # "prepare breakfast: put ..." -- a title is not an action
         title, rest = t.split(":", 1)
-        if rest.strip() and _verb_at(title.strip().split()) is None and \
-                not re.match(r"(?:the|a|an|this|that)\b", title.strip()):
+        starts_verb = _verb_at(rest.strip().split()) is not None
+        if rest.strip() and not re.match(r"(?:the|a|an|this|that)\b", title.strip()) and \
+                (starts_verb or _verb_at(title.strip().split()) is None):
             t = rest.strip()
+        elif rest.strip() and re.match(r"(?:sort|organi[sz]e|arrange|tidy(?:\s+up)?|"
+                                       r"clean\s+up)\b", title.strip()):
+            t = "sort " + rest.strip()   # "sort the objects: fruit in the bowl, ..."
     t, dropped = strip_wrappers(t)
     if dropped:
         notes.append("politeness and framing left out: " + ", ".join(repr(d) for d in dropped))
@@ -189,6 +196,16 @@ def _rewrite(t: str) -> str:
     t = re.sub(r"\bpreviously\b|\boriginally\b|\binitially\b|\bat first\b", " ", t)
     t = re.sub(r"\bthat\s+(?:is|are|was|were)\s+located\b|\blocated\b", " ", t)
     t = re.sub(r"\bone\s+by\s+one\b|\bone\s+at\s+a\s+time\b", " ", t)
+    t = re.sub(r"\b(on|to|at)\s+(?:your|my|our)\s+(left|right)\b", r"\1 the \2", t)
+    # Numbered steps ("1. put ... 2. put ...") are a sequence.
+    t = re.sub(r"(?:^|\s)\d+\s*[.)]\s+", " then ", t).strip()
+    t = re.sub(r"^then\s+", "", t)
+    # Order words after an object ("press the green button first and the red one
+    # second"): the sentence order already says it.
+    t = re.sub(r"\s+(?:first|second|third|fourth|last|next)(?=\s*(?:,|\band\b|\bthen\b|$))", "", t)
+    # Temporal clauses: "after putting X, Y" / "after you put X, Y" = X then Y; "before
+    # you X, Y" = Y then X; "Y after you X" = X then Y.
+    t = _temporal(t)
     # Words that repeat or stress what the sentence already says.
     t = re.sub(r"\s+(?:too|as\s+well|also|again)(?=\s*(?:,|$|\.|;|\bthen\b|\band\b))", " ", t)
     t = re.sub(r"\b(?:also|then also)\s+(?=(?:%s)\b)" % _VERB_ALT, "", t)
@@ -202,6 +219,9 @@ def _rewrite(t: str) -> str:
     t = re.sub(r"^(?:put|place|set|stack|pile|arrange)\s+(.+?)\s+(?:into|in)\s+(?:a|one)\s+"
                r"(?:tower|stack|pile)$", r"stack \1", t)
     t = re.sub(r"^take\s+(.+?)\s+apart$", r"unstack \1", t)
+    t = re.sub(r"\s+by\s+(?:their\s+|its\s+)?colou?rs?\b", "", t) if re.search(r"\bmatching\b", t) \
+        else re.sub(r"\s+by\s+(?:their\s+|its\s+)?colou?rs?\s+into\s+(?:the\s+)?bowls?\b",
+                    " into the bowls with matching colors", t)
     # "... in the bowls that match their colours" = "with matching colours".
     t = re.sub(r"\s+(?:that|which)\s+match(?:es)?\s+(?:their|its|the)\s+colou?rs?\b|"
                r"\s+matching\s+(?:their|its)\s+colou?rs?\b|\s+of\s+(?:their|its)\s+(?:own\s+)?"
@@ -212,6 +232,35 @@ def _rewrite(t: str) -> str:
 _REL_LEAD = r"(?:into|in|inside|onto|on\s+top\s+of|on|next\s+to|beside|near|to\s+the\s+(?:left|right)\s+of|in\s+front\s+of|behind)"
 _GOES = r"(?:goes|go|should\s+go|must\s+go|needs\s+to\s+go|has\s+to\s+go|belongs|should\s+be|" \
         r"must\s+be|needs\s+to\s+be|has\s+to\s+be|is\s+to\s+go|ought\s+to\s+be|will\s+go)"
+
+
+def _gerund(v: str) -> str:
+    """"putting" -> "put", "placing" -> "place", "pressing" -> "press"."""
+    if not v.endswith("ing"):
+        return v
+    stem = v[:-3]
+    for cand in (stem, stem + "e", stem[:-1] if len(stem) > 2 and stem[-1] == stem[-2] else stem):
+        if cand in VERBS or any(f.split()[0] == cand for f in VERBS):
+            return cand
+    return v
+
+
+def _temporal(t: str) -> str:
+    m = re.fullmatch(r"(?:after|once|when)\s+(?:you(?:'ve|\s+have)?\s+)?(\w+)\s+(.+?)\s*,\s*(.+)", t)
+    if m and _gerund(m.group(1)) in {f.split()[0] for f in VERBS}:
+        return f"{_gerund(m.group(1))} {m.group(2)} then {m.group(3)}"
+    m = re.fullmatch(r"before\s+(?:you\s+)?(\w+)\s+(.+?)\s*,\s*(.+)", t)
+    if m and _gerund(m.group(1)) in {f.split()[0] for f in VERBS}:
+        return f"{m.group(3)} then {_gerund(m.group(1))} {m.group(2)}"
+    m = re.fullmatch(r"(.+?)\s+(?:after|once)\s+(?:you(?:'ve|\s+have)?\s+)?(\w+)\s+(.+)", t)
+    if m and _gerund(m.group(2)) in {f.split()[0] for f in VERBS} and \
+            re.match(r"(?:%s)\b" % _VERB_ALT, m.group(1)):
+        return f"{_gerund(m.group(2))} {m.group(3)} then {m.group(1)}"
+    m = re.fullmatch(r"(.+?)\s+before\s+(?:you\s+)?(\w+)\s+(.+)", t)
+    if m and _gerund(m.group(2)) in {f.split()[0] for f in VERBS} and \
+            re.match(r"(?:%s)\b" % _VERB_ALT, m.group(1)):
+        return f"{m.group(1)} then {_gerund(m.group(2))} {m.group(3)}"
+    return t
 
 
 def _reorder(t: str) -> str:
@@ -272,6 +321,15 @@ def _clause(text: str, before: list[Step], lex: Lexicon) -> list[Step]:
             prev = before[-1]
             try:
                 return _frame(prev.action, prev.verb, text, before, lex, text)
+            except LanguageError:
+                pass
+        if before and before[-1].destination is not None and _objectish(text) and \
+                re.match(r"(?:the|a|an|all|every|both)\b", text):
+            # "put the apple in the bowl, then the banana": verb and place carry over.
+            prev = before[-1]
+            try:
+                return [Step(prev.action, o, prev.destination, text, prev.verb)
+                        for o in _refs(text, lex)]
             except LanguageError:
                 pass
         split = _destination_split(text, lex)
@@ -380,7 +438,7 @@ def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexico
                 for k, s in enumerate(first)]
     if action in (Action.PUSH, Action.PULL, Action.PICK, Action.PRESS, Action.OPEN,
                   Action.CLOSE, Action.TURN_ON, Action.TURN_OFF, Action.UNSTACK,
-                  Action.PUT_BACK):
+                  Action.PUT_BACK, Action.FIND):
         rest = re.sub(r"\s+up$", "", re.sub(r"^up\s+", "", rest))
         rest = re.sub(r"\s+(?:open|closed|shut)$", "", rest)
         if not rest:
@@ -400,6 +458,10 @@ def _raise_where(text: str, verb: str, rest: str):
 def _placement(action: Action, x: str, dest: Destination, trailing_not: Optional[Ref],
                verb: str, text: str, lex: Lexicon) -> list[Step]:
     objs = _refs(x, lex)
+    if verb == "sort":
+        # Sorting is of a collection: "sort the fruit onto the plate" is all of it.
+        objs = [replace(o, quantifier=Quantifier.ALL) if o.quantifier is Quantifier.THE else o
+                for o in objs]
     if action is Action.STACK:
         objs = [_one_set(objs, x)]
     if action is Action.STACK and dest.relation in ("on", "to", "in") and \
@@ -658,11 +720,19 @@ def _quantifier(t: str, lex: Lexicon) -> tuple[Quantifier, Optional[int], str]:
     m = re.match(r"^(?:a|an|any|one\s+of\s+the|any\s+of\s+the|some)\s+(.+)$", t)
     if m:
         return Quantifier.A, None, m.group(1)
+    bare = not re.match(r"(?:the|this|that)\s+", t)
     phrase = re.sub(r"^(?:the|this|that)\s+", "", t)
     head = _head_word(phrase, lex)
+    if bare and head is not None and _group_word(head, lex):
+        return Quantifier.ALL, None, phrase   # "put fruit in the bowl": all of it
     if head is not None and _is_plural_word(head, lex):
         return Quantifier.ALL, None, phrase
     return Quantifier.THE, None, phrase
+
+
+def _group_word(w: str, lex: Lexicon) -> bool:
+    from unimanip.perception.hierarchy import category_group
+    return category_group(w, lex) is not None
 
 
 def _head_word(phrase: str, lex: Lexicon) -> Optional[str]:
@@ -674,10 +744,19 @@ def _head_word(phrase: str, lex: Lexicon) -> Optional[str]:
                                               ("ones", "objects", "things", "items") else None)
 
 
+STATE_WORDS = {"open": "open", "opened": "open", "closed": "closed", "shut": "closed"}
+"""Adjectives that say a part's state ("the open drawer"): kept in the phrase for the
+compiler, which filters on what perception saw of the parts."""
+
+
 def _check_phrase(phrase: str, lex: Lexicon, text: str) -> None:
     """Every word of a referring phrase is understood: the query parser reads it and each
     noun (also of an anchor) is a category, a word above categories, one unseen noun, or
     a compound WordNet knows -- never a known noun with unknown words before it."""
+    phrase = " ".join(w for w in phrase.split() if w not in STATE_WORDS and w not in
+                      ("other", "another"))
+    if phrase in ("", "one", "ones"):
+        return   # "the other one", "the open one": the compiler reads the antecedent
     try:
         q = parse_query(phrase, lex)
     except QueryError as exc:
@@ -685,6 +764,17 @@ def _check_phrase(phrase: str, lex: Lexicon, text: str) -> None:
     while q is not None:
         _check_noun(q.noun, lex, text)
         q = q.spatial.anchor if q.spatial is not None else None
+
+
+COMPOUND_LEXNAMES = ("noun.artifact", "noun.food", "noun.plant", "noun.object", "noun.substance",
+                     "noun.animal")
+"""A word before a noun that WordNet files as a thing of these kinds (its most frequent
+sense) makes a compound ("pen holder"), not a property the camera cannot see."""
+
+
+def _concrete_noun(w: str, wn) -> bool:
+    senses = wn.synsets(w)
+    return bool(senses) and senses[0].lexname in COMPOUND_LEXNAMES
 
 
 def _check_noun(noun: str, lex: Lexicon, text: str) -> None:
@@ -704,6 +794,9 @@ def _check_noun(noun: str, lex: Lexicon, text: str) -> None:
         return
     if lex.resolve_noun(noun, use_embedder=False).matched and \
             lex.resolve_noun(noun, use_embedder=False).how != "head":
+        return
+    if wn is not None and all(_concrete_noun(w, wn) for w in words[:-1]):
+        # "pen holder", "paper plate": a noun-noun compound names a kind of thing.
         return
     # The longest known tail; what is before it is not understood.
     for k in range(1, len(words)):

@@ -56,6 +56,7 @@ VERBS: dict[str, Action] = {
     "shut": Action.CLOSE, "slide shut": Action.CLOSE, "slide closed": Action.CLOSE,
     "turn on": Action.TURN_ON, "switch on": Action.TURN_ON, "light up": Action.TURN_ON,
     "turn off": Action.TURN_OFF, "switch off": Action.TURN_OFF,
+    "find": Action.FIND, "locate": Action.FIND, "look for": Action.FIND, "spot": Action.FIND,
     "put back": Action.PUT_BACK, "return": Action.PUT_BACK, "replace": Action.PUT_BACK,
     "restore": Action.PUT_BACK,
 }

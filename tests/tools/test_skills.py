@@ -53,7 +53,13 @@ def scene():
 
 
 def _dump(ops: list[Op]) -> list[dict]:
-    return [o.model_dump(mode="json") for o in ops]
+    """The ops as the snapshot has them: expectation fields added since (``region``,
+    ``point_m``) are left out when unset."""
+    out = [o.model_dump(mode="json") for o in ops]
+    for o in out:
+        o["expect"] = [{k: v for k, v in e.items() if not (k in ("region", "point_m") and v is None)}
+                       for e in o["expect"]]
+    return out
 
 
 def _limits(robot: str) -> RobotLimits:

@@ -46,11 +46,13 @@ def extra_args(args: dict) -> dict:
 
 def resolve_relation(word: str, ref: Node) -> str:
     """The release relation for a relation word and the reference it is about: ``to``
-    means ``in`` a container and ``near`` anything else; ``in`` something that is not a
-    container (a cube) means ``on`` it."""
+    means ``in`` a container (or a drawer: an articulated node with a handle) and
+    ``near`` anything else; ``in`` something that holds nothing (a cube) means ``on`` it."""
+    holds = ref.role is Role.CONTAINER or (ref.role is Role.ARTICULATED and any(
+        "drawer" in p.name.lower() or "handle" in p.name.lower() for p in ref.parts))
     if word == "to":
-        return "in" if ref.role is Role.CONTAINER else "near"
-    if word == "in" and ref.role is not Role.CONTAINER:
+        return "in" if holds else "near"
+    if word == "in" and not holds:
         return "on"
     return word
 
