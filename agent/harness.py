@@ -655,7 +655,7 @@ def score_case(brain: Brain, case: Case, tools: Optional[dict[str, Any]] = None,
         if case.expects_refusal:
             named = missing_matches(plan.missing, case.expected_missing)
             said = [w for w in case.expected.get("names") or []
-                    if w.lower() not in plan.refusal.lower()]
+                    if w.lower().replace("-", " ") not in plan.refusal.lower().replace("-", " ")]
             res.exact = res.grounding = res.refusal = named and not said
             if not named:
                 res.reason = (f"refused, but 'missing' {plan.missing} does not name "

@@ -2,7 +2,9 @@
 
 A noun that is not itself a category ("fruit") names every lexicon category one of
 whose WordNet senses has one of the noun's senses among its hypernyms (WordNet 3.0,
-the database the lexicon already reads: "strawberry < berry < edible fruit"). So "the
+the database the lexicon already reads: "strawberry < berry < edible fruit"), or names
+one of them as the genus of its definition (a plate is "a dish on which food is
+served", a tomato a "fruit eaten as a vegetable": :func:`genus`). So "the
 red fruit" is looked for among the apples, strawberries and tomatoes alike, and is
 ambiguous when several are red -- never the one category the embedder liked best.
 
@@ -12,6 +14,7 @@ then resolves to one category as before.
 
 from __future__ import annotations
 
+import re
 import threading
 from typing import Optional
 
@@ -69,7 +72,34 @@ def _group(n: str, lexicon: Lexicon) -> Optional[frozenset[str]]:
         own = [s for s in wn.synsets(cat) if s.lexname in WORDNET_CONCRETE][:CATEGORY_SENSES]
         if any(wn.hypernym_path(s, targets, MAX_DEPTH) is not None for s in own):
             members.add(cat)
+        elif any(_genus_reaches(s, targets, wn) for s in own):
+            members.add(cat)
     return frozenset(members) or None
+
+
+_GENUS_STOP = re.compile(r"\s(?:on|of|that|which|who|whose|with|for|in|from|at|by|used|eaten|"
+                         r"having|made|grown|served|consisting|resembling|usually|especially|"
+                         r"typically|or\s+a)\s|[,;(]")
+
+
+def genus(definition: str) -> str:
+    """The genus term of a dictionary definition: the head noun before its first
+    qualifier ("dish on which food is served" -> dish; "mildly acid red or yellow pulpy
+    fruit eaten as a vegetable" -> fruit)."""
+    head = _GENUS_STOP.split(" " + definition.lower() + " ", maxsplit=1)[0].split()
+    return head[-1] if head else ""
+
+
+def _genus_reaches(sense, targets, wn) -> bool:
+    """Whether a sense's definition names, as its genus, one of the group's senses (or
+    something under them): WordNet files a plate under flatware, but defines it as a
+    "dish on which food is served", and a tomato under vegetables but as a "fruit eaten
+    as a vegetable" -- the definition is the lexicographer's word too."""
+    g = genus(sense.definition)
+    if not g:
+        return False
+    return any(s.offset in targets or wn.hypernym_path(s, targets, 4) is not None
+               for s in wn.synsets(g)[:GROUP_SENSES])
 
 
 def explain(noun: str, category: str) -> str:

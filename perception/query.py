@@ -39,18 +39,19 @@ from unimanip.perception.hierarchy import category_group
 from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
 
 Relation = Literal[
-    "left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under",
+    "left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under", "between",
     "leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost",
 ]
 """Spatial relations. The first eight relate the object to an anchor; the last five
 order the candidates (``nearest`` / ``farthest`` to an anchor, or to the robot when
 there is none)."""
 
-BINARY_RELATIONS = ("left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under")
+BINARY_RELATIONS = ("left_of", "right_of", "in_front_of", "behind", "next_to", "in", "on", "under",
+                    "between")
 SUPERLATIVES = ("leftmost", "rightmost", "middle", "nearest", "farthest", "topmost", "bottommost",
                 "highest", "lowest")
 
-Size = Literal["big", "small"]
+Size = Literal["big", "small", "medium"]
 
 
 class QueryError(UniManipError):
@@ -77,6 +78,7 @@ class Spatial:
         words = {
             "left_of": "left of", "right_of": "right of", "in_front_of": "in front of",
             "behind": "behind", "next_to": "next to", "in": "in", "on": "on", "under": "under",
+            "between": "between",
         }
         if self.relation in words:
             return f"{words[self.relation]} the {self.anchor.describe() if self.anchor else '?'}"
@@ -107,6 +109,11 @@ class Query:
     """"big" or "small": the biggest or smallest of the candidates."""
     shade: Optional[Literal["light", "dark"]] = None
     """"lightest" / "darkest": the candidate whose mean colour is lightest / darkest."""
+    neighbour: bool = False
+    """"directly left of", "at its west": of several on that side, the adjacent one."""
+    extent: Optional[tuple[int, bool]] = None
+    """"longest" (0, True), "shortest" (0, False), "widest" (1, True), "tallest" (2, True):
+    the extents axis and whether the largest is meant."""
     spatial: Optional[Spatial] = None
     """Spatial qualifier, if any."""
     text: str = field(default="", compare=False)
@@ -233,6 +240,11 @@ _ORDINALS = {w: i + 1 for i, w in enumerate(_ORDINAL_WORDS)}
 _ORDINALS.update({f"{i}{s}": i for i, s in [(1, "st"), (2, "nd"), (3, "rd")]
                   + [(k, "th") for k in range(4, 11)]})
 _BIG = {"big", "bigger", "biggest", "large", "larger", "largest", "huge", "giant", "great"}
+_NEIGHBOUR_WORDS = {"directly", "immediately", "just", "adjacent", "neighbouring", "neighboring"}
+_EXTENTS = {"longest": (0, True), "longer": (0, True), "shortest": (0, False),
+            "shorter": (0, False), "widest": (1, True), "wider": (1, True),
+            "narrowest": (1, False), "narrower": (1, False), "tallest": (2, True),
+            "taller": (2, True)}
 _SHADES = {"lightest": "light", "lighter": "light", "palest": "light", "paler": "light",
            "darkest": "dark", "darker": "dark"}
 _SMALL = {"small", "smaller", "smallest", "little", "tiny", "mini", "miniature"}
@@ -260,6 +272,7 @@ _L_R = r"(?P<d>left|right)"
 _PATTERNS: list[tuple[re.Pattern, str]] = [(re.compile(p), rel) for p, rel in [
     (rf"\b(?:on|to|at)\s+(?:the\s+)?{_L_R}(?:\s+hand)?(?:\s+side)?\s+of\b", "dir_of"),
     (rf"\b{_L_R}\s+of\b", "dir_of"),
+    (r"\bbetween\b", "between"),
     (r"\bin\s+front\s+of\b|\b(?:to|on|at)\s+the\s+bottom\s+(?:side\s+)?of\b",
      "in_front_of"),
     (r"\b(?:to|on|at)\s+the\s+top\s+(?:side\s+)?of\b", "behind"),
@@ -278,6 +291,8 @@ _PATTERNS: list[tuple[re.Pattern, str]] = [(re.compile(p), rel) for p, rel in [
     # "the first block from the top": counted across the table, top = far from the robot
     # (+x), as a top-down picture of the table reads (Code-as-Policies' wording).
     (r"\bfrom\s+the\s+(?P<v>top|bottom)\b", "dir_most_v"),
+    (r"\bfrom\s+the\s+front\b", "front"),
+    (r"\bfrom\s+the\s+(?:back|rear)\b", "back"),
     (r"\b(?:in|at)\s+the\s+(?:middle|centre|center)\b", "middle"),
     (r"\b(?:in|at)\s+(?:the\s+)?front\b(?!\s+of)", "front"),
     (r"\b(?:in|at)\s+the\s+(?:back|rear)\b", "back"),
@@ -337,6 +352,9 @@ def _parse(t: str, lex: Lexicon, original: str) -> Query:
         elif rel == "dir_of":
             spatial = Spatial("left_of" if d == "left" else "right_of",
                               _anchor(rest, lex, original, m))
+        elif rel == "between":
+            spatial = Spatial("between", _anchor(re.sub(r"^(?:the\s+)?(?:two|both)\s+", "the ",
+                                                        rest.strip()), lex, original, m))
         elif rel in ("in_front_of", "behind", "next_to", "in", "on", "under"):
             spatial = Spatial(rel, _anchor(rest, lex, original, m))
         elif rel in ("nearest", "farthest"):
@@ -364,7 +382,7 @@ def _parse(t: str, lex: Lexicon, original: str) -> Query:
     elif rank != 1:
         spatial = Spatial("leftmost", None, rank)  # "the second apple": count from the left
     return Query(noun=head["noun"], colour=head["colour"], size=head["size"], spatial=spatial,
-                 shade=head["shade"],
+                 shade=head["shade"], extent=head["extent"], neighbour=head["neighbour"],
                  text=original)
 
 
@@ -381,8 +399,10 @@ def _anchor(rest: str, lex: Lexicon, original: str, m: re.Match,
 
 
 def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool = False) -> dict:
-    colour = size = spatial = shade = None
+    colour = size = spatial = shade = extent = None
     rank = 1
+    is_last = False
+    neighbour = False
     nouns: list[str] = []
     colour_tokens: list[str] = []
     i = 0
@@ -398,12 +418,20 @@ def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool 
             pass
         elif w in _ORDINALS:
             rank = _ORDINALS[w]
+        elif w in ("last", "final", "end"):
+            is_last = True
+        elif w in _NEIGHBOUR_WORDS:
+            neighbour = True
         elif w in _SHADES:
             shade = _SHADES[w]
+        elif w in _EXTENTS:
+            extent = _EXTENTS[w]
         elif w in _BIG:
             size = "big"
         elif w in _SMALL:
             size = "small"
+        elif w in ("medium", "medium-sized", "mid-sized", "middle-sized", "midsize"):
+            size = "medium"
         elif w in _PRE_SPATIAL and not nouns:
             spatial = _PRE_SPATIAL[w]
         elif lex.normalise_colour(w) and not nouns:
@@ -425,11 +453,14 @@ def _parse_head(tokens: list[str], lex: Lexicon, original: str, qualified: bool 
             colour_tokens.pop()
             colour = lex.normalise_colour(colour_tokens[-1]) if colour_tokens else None
     if not noun and colour is None and size is None and spatial is None and shade is None and \
+            extent is None and \
             not (qualified and any(t in _WILDCARD_NOUNS for t in tokens)):
         raise QueryError(f"cannot parse {original!r}: no object named "
                          f"(say what it is, e.g. 'the plate' or 'the red one')")
+    if is_last and spatial is None:
+        spatial = "rightmost"   # "the last block": counted from the left, the end one
     return {"noun": noun, "colour": colour, "size": size, "spatial": spatial, "rank": rank,
-            "shade": shade}
+            "shade": shade, "extent": extent, "neighbour": neighbour}
 
 
 # --------------------------------------------------------------------------- resolving
@@ -444,6 +475,13 @@ _DIRECTION_MIN_M = 0.02
 """Smallest offset along the axis that counts as left/right/front/behind, metres."""
 _SCORE_TIE = 0.75
 """A runner-up scoring at least this fraction of the best is a tie."""
+_BETWEEN_SPAN = (0.2, 0.8)
+"""Where along the segment between two anchors "between" lies (their middle 60 %)."""
+_BETWEEN_OFF_M = 0.05
+"""Largest distance off that segment still "between", metres."""
+_NEIGHBOUR_RATIO = 0.7
+"""Of several objects on the asked side, the nearest is "the one" when it is at most this
+fraction of the next one's distance (a grid neighbour is half as far as the one after)."""
 _SIZE_TIE = 0.15
 """Volumes within this fraction of each other are a tie for big/small."""
 
@@ -561,6 +599,8 @@ class _Resolver:
                 return pool
         if q.shade is not None:
             return self._shade(q, pool, cands)
+        if q.extent is not None:
+            return self._extent(q, pool)
         if q.spatial is not None and q.spatial.relation in SUPERLATIVES:
             return self._superlative(q, pool, cands)
         return self._single(q, pool)
@@ -599,7 +639,9 @@ class _Resolver:
             cat, conf = m.category, m.confidence
             # Only the best category is searched: the embedder's runners-up are too often
             # wrong to act on ("tangerine" must not become the banana); they are named.
-            items = [c for c in others if c.category == cat]
+            # A seen label that is a form of the category ("block" for cube) is it too.
+            items = [c for c in others if c.category == cat or (seen_cat is None and
+                     self.lex.resolve_noun(c.category, use_embedder=False).category == cat)]
             read = f"'{q.noun}' read as {cat}" if m.how == "embedding" else ""
             if not items:
                 also = ""
@@ -654,6 +696,8 @@ class _Resolver:
 
     def _relate(self, q: Query, pool: _Pool, cands: list[Seen]) -> Union[_Pool, Resolution]:
         sp = q.spatial
+        if sp.relation == "between":
+            return self._between(q, pool, cands)
         anchors = self._anchors(sp.anchor, cands, pool)
         if isinstance(anchors, Resolution):
             return anchors
@@ -675,6 +719,26 @@ class _Resolver:
         scored.sort(key=lambda s: -s[0])
         top = scored[0][0]
         kept = [s for s in scored if s[0] >= _SCORE_TIE * top]
+        if q.neighbour and sp.relation in ("left_of", "right_of", "in_front_of", "behind") \
+                and len(kept) > 1:
+            # "the object at its west": of several on that side, the neighbour -- the
+            # nearest, when it is clearly nearer than the next.
+            # On a grid the neighbour is in line with it (within 25 degrees of the axis),
+            # and the nearest of those in line.
+            axis = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
+                    "in_front_of": (-1.0, 0.0)}[sp.relation]
+            def aligned(t, a):
+                d = t.xy - a.xy
+                return float(np.dot(d, axis)) >= math.cos(math.radians(25)) * float(np.linalg.norm(d))
+            line = [k for k in kept if aligned(k[1], k[2])] or kept
+            by_dist = sorted(line, key=lambda s: float(np.linalg.norm(s[1].xy - s[2].xy)))
+            if len(by_dist) == 1:
+                kept = by_dist
+            else:
+                d0 = float(np.linalg.norm(by_dist[0][1].xy - by_dist[0][2].xy))
+                d1 = float(np.linalg.norm(by_dist[1][1].xy - by_dist[1][2].xy))
+                if d0 < _NEIGHBOUR_RATIO * d1:
+                    kept = by_dist[:1]
         scores = dict(pool.scores)
         for s, t, _ in scored:
             scores[id(t)] *= min(1.0, s / top)
@@ -684,10 +748,43 @@ class _Resolver:
         return pool.but(items=[t for _, t, _ in kept], scores=scores, notes=notes,
                         qual=sp.describe())
 
+    def _between(self, q: Query, pool: _Pool, cands: list[Seen]) -> Union[_Pool, Resolution]:
+        """Between two anchors: projected into the middle of the segment joining them
+        (:data:`_BETWEEN_SPAN`) and at most :data:`_BETWEEN_OFF_M` off it."""
+        sp = q.spatial
+        two = select(sp.anchor, cands, self.lex, self.use_embedder)
+        if not isinstance(two, Selection) or len(two.items) != 2:
+            n = len(two.items) if isinstance(two, Selection) else 0
+            return NotFound(cands, f"'between' needs two {sp.anchor.describe()}s; {n} seen")
+        a, b = two.items
+        ab = b.xy - a.xy
+        L = float(np.linalg.norm(ab))
+        kept = []
+        for t in pool.items:
+            if t is a or t is b or L < 1e-6:
+                continue
+            u = float(np.dot(t.xy - a.xy, ab)) / L ** 2
+            off = abs(float(np.cross(ab, t.xy - a.xy))) / L
+            if _BETWEEN_SPAN[0] <= u <= _BETWEEN_SPAN[1] and off <= _BETWEEN_OFF_M:
+                kept.append(t)
+        if not kept:
+            return NotFound(cands, f"no {pool.label} between {a.id} and {b.id}")
+        return pool.but(items=kept, qual=f"between {a.id} and {b.id}")
+
     # -- size
     def _size(self, q: Query, pool: _Pool) -> Union[_Pool, Resolution]:
         if len(pool.items) == 1:
             return pool
+        if q.size == "medium":
+            # "the medium block": the one between the others in size (an odd count).
+            ordered = sorted(pool.items, key=lambda c: c.volume_m3)
+            if len(ordered) % 2 == 0:
+                return Ambiguous(_left_to_right(ordered), f"{pool.count(len(ordered))} and no "
+                                 "single medium-sized one; say big or small")
+            mid = ordered[len(ordered) // 2]
+            return pool.but(items=[mid], notes=pool.notes + [f"the medium-sized of "
+                                                               f"{pool.count(len(ordered))}"],
+                            adj=" ".join(p for p in ("medium", pool.adj) if p))
         big = q.size == "big"
         ordered = sorted(pool.items, key=lambda c: -c.volume_m3 if big else c.volume_m3)
         best = ordered[0].volume_m3
@@ -703,6 +800,22 @@ class _Resolver:
         notes = pool.notes + ([f"the {word} of {pool.count(len(pool.items))}"]
                               if len(kept) == 1 else [])
         return pool.but(items=kept, notes=notes, adj=" ".join(p for p in (q.size, pool.adj) if p))
+
+    # -- one dimension
+    def _extent(self, q: Query, pool: _Pool) -> Resolution:
+        axis, most = q.extent
+        ordered = sorted(pool.items, key=lambda c: -c.extents_m[axis] if most else c.extents_m[axis])
+        pick = ordered[0]
+        ties = [c for c in ordered[1:] if abs(c.extents_m[axis] - pick.extents_m[axis])
+                <= _SIZE_TIE * pick.extents_m[axis]]
+        word = {(0, True): "longest", (0, False): "shortest", (1, True): "widest",
+                (1, False): "narrowest", (2, True): "tallest", (2, False): "lowest"}[q.extent]
+        if ties:
+            tied = _left_to_right([pick] + ties)
+            return Ambiguous(tied, f"{pool.count(len(tied))} are about as {word[:-3]}: "
+                                   + _join(c.where() for c in tied))
+        return self._match(pick, pool, f"the {word} of {pool.count(len(pool.items))} "
+                                       f"({pick.extents_m[axis] * 100:.0f} cm)")
 
     # -- shade
     def _shade(self, q: Query, pool: _Pool, cands: list[Seen]) -> Resolution:
@@ -759,7 +872,13 @@ class _Resolver:
         elif rel == "bottommost":
             key = lambda c: c.position_m[0]  # noqa: E731
         else:
-            key = lambda c: -c.position_m[1]  # noqa: E731  (middle: left to right)
+            # middle: left to right, or near to far when they stand in a row that way
+            ys = [c.position_m[1] for c in items]
+            xs = [c.position_m[0] for c in items]
+            if max(ys) - min(ys) < _TIE_M and max(xs) - min(xs) >= _TIE_M * len(items):
+                key = lambda c: c.position_m[0]  # noqa: E731
+            else:
+                key = lambda c: -c.position_m[1]  # noqa: E731
         ordered = sorted(items, key=key)
         n = len(ordered)
         if rel == "middle":
@@ -954,7 +1073,12 @@ def select(
         return pool
     items = list(pool.items)
     qual = ""
-    if q.spatial is not None:
+    if q.spatial is not None and q.spatial.relation == "between":
+        pool = r._between(q, pool, cands)
+        if not isinstance(pool, _Pool):
+            return pool
+        items, qual = list(pool.items), " " + pool.qual
+    elif q.spatial is not None:
         anchors = r._anchors(q.spatial.anchor, cands, pool)
         if isinstance(anchors, Resolution):
             return anchors

@@ -25,8 +25,8 @@ from unimanip.agent.ops import Expect, ExpectKind, Op
 from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.perception.grounding import seen_of
 from unimanip.perception.lexicon import default_lexicon
-from unimanip.perception.query import (Ambiguous, Match, NotFound, QueryError, parse_query,
-                                       resolve, select)
+from unimanip.perception.query import (Ambiguous, Match, NotFound, QueryError, _singular,
+                                       parse_query, resolve, select)
 
 LIGHT_WORDS = ("light", "lights", "lamp", "led", "led light", "leds", "bulb")
 """What "turn on the ..." may name that is switched by a button rather than grasped."""
@@ -105,6 +105,9 @@ class _Compiler:
             named = {n.id for m in self.mentions for n in m.nodes}
             items = [n for n in items if n.id not in named]
         for ex in ref.exclude:
+            if ex.phrase.split()[-1:] in (["one"], ["ones"]):
+                # "any bowl except the middle one": "one" is this reference's noun.
+                ex = Ref(self._one_anaphora_from(ex.phrase, phrase), ex.quantifier, text=ex.text)
             gone = {n.id for n in self._excluded(ex)}
             items = [n for n in items if n.id not in gone]
         if ref.same_colour_as is not None:
@@ -135,7 +138,30 @@ class _Compiler:
             return [chosen]
         return items
 
+    def _check_compound(self, phrase: str, ref: Ref) -> None:
+        """A compound noun ("pen holder", "olive block") must name a kind seen or known
+        as a whole; resolving it by its head alone would drop the first word."""
+        try:
+            q = parse_query(phrase, self.lex)
+        except QueryError:
+            return
+        while q is not None:
+            words = q.noun.split()
+            if len(words) > 1 and " of " not in q.noun and not re.fullmatch(r"[a-z]+ \d+", q.noun):
+                m = self.lex.resolve_noun(q.noun, use_embedder=False)
+                seen = {" ".join(_singular(w) for w in n.category.split()) for n in self.nodes.values()}
+                whole = " ".join(_singular(w) for w in words)
+                if m.how == "head" and whole not in seen and _names_a_kind(words[:-1]):
+                    raise Refusal(f"{ref.text!r}: no {q.noun} seen (the {words[-1]}s seen are "
+                                  "not that kind)", "not_found", [q.noun])
+                if m.how == "head" and whole not in seen:
+                    raise Refusal(f"in {ref.text!r}: I do not know what {' '.join(words[:-1])!r} "
+                                  f"means for a {words[-1]} (I can tell objects apart by kind, "
+                                  "colour, size and position); rephrase without it", "unknown_words")
+            q = q.spatial.anchor if q.spatial is not None else None
+
     def _the(self, phrase: str, ref: Ref) -> Node:
+        self._check_compound(phrase, ref)
         try:
             res = resolve(phrase, self.seen, self.lex)
         except QueryError as exc:
@@ -164,6 +190,7 @@ class _Compiler:
     def _select(self, phrase: str, ref: Ref, role: str) -> list[Node]:
         if not phrase or phrase in ("objects", "things", "items", "ones", "object", "thing"):
             return [n for n in self.nodes.values() if n.role is Role.MANIPULATABLE]
+        self._check_compound(phrase, ref)
         try:
             res = select(phrase, self.seen, self.lex)
         except QueryError as exc:
@@ -189,7 +216,7 @@ class _Compiler:
         mention that is not what this step moves; "the same bowl": the latest mention
         of a bowl."""
         if ref.phrase not in ("it", "them", "that", "this", "those", "these", "that one",
-                              "this one", "it all"):
+                              "this one", "it all", "there"):
             for m in reversed(self.mentions):
                 fit = [n for n in m.nodes if self._fits(ref.phrase, n)]
                 if fit:
@@ -221,12 +248,20 @@ class _Compiler:
                     return m.nodes
         raise Refusal(f"{ref.text!r} refers to nothing before it", "pronoun")
 
+    def _one_anaphora_from(self, phrase: str, antecedent: str) -> str:
+        try:
+            q = parse_query(antecedent, self.lex)
+        except QueryError:
+            return phrase
+        words = phrase.split()[:-1]
+        return " ".join(words + [q.noun]) if q.noun else phrase
+
     def _one_anaphora(self, phrase: str, role: str) -> str:
         """"the right one", "the blue one": "one" stands for the noun of the previous
         phrase of the same role ("put the left red cube in the bowl and the right one in
         the basket": the right red cube)."""
         words = phrase.split()
-        if not words or words[-1] not in ("one", "ones") or len(words) < 2:
+        if not words or words[-1] not in ("one", "ones"):
             return phrase
         prev = next((p for r, p in reversed(self.phrases) if r == role), None) or \
             next((p for r, p in reversed(self.phrases)), None)
@@ -274,7 +309,9 @@ class _Compiler:
             try:
                 self._step(reading)
             except Refusal as exc:
-                first_error = first_error or exc
+                # Of readings that all fail, say what is missing if one lacks only that.
+                if first_error is None or (exc.kind == "not_found" and first_error.kind != "not_found"):
+                    first_error = exc
             else:
                 done.append((reading, [o.text() for o in self.ops[mark[0]:]]))
             del self.ops[mark[0]:], self.mentions[mark[2]:], self.notes[mark[3]:]
@@ -388,6 +425,20 @@ class _Compiler:
 
     def _place_at(self, objects: list[Node], dest: Destination, step: Step) -> None:
         region = dest.region or "center"
+        if region.startswith("distinct:"):
+            # "in different corners": one region each, the nearest one still free.
+            from unimanip.tools.regions import region_centre
+            cells = CORNERS if region.endswith("corners") else SIDES
+            if len(objects) > len(cells):
+                raise Refusal(f"{step.text!r}: {len(objects)} objects, {len(cells)} "
+                              f"{region.split(':')[1]}")
+            free = list(cells)
+            for n in objects:
+                cell = min(free, key=lambda c: float(np.linalg.norm(
+                    region_centre(c, self.workspace) - n.position_m[:2])))
+                free.remove(cell)
+                self._place_at([n], Destination("at", region=cell), step)
+            return
         if region.startswith("corner:"):
             anchor = self.nodes_of(dest.ref, "anchor", step)[0]
             self.mentions.append(_Mention([anchor], "anchor"))
@@ -422,6 +473,9 @@ class _Compiler:
         if self.held is not None:
             raise Refusal(f"{step.text!r}: the gripper still holds {self.held}")
         is_button = n.role is Role.FIXTURE or "button" in n.category
+        if a in (Action.PUSH, Action.PULL) and step.destination is not None:
+            raise Refusal(f"{step.text!r}: pushing or pulling {n.id} somewhere is not something "
+                          "the rule brain plans (it opens and closes drawers and presses buttons)")
         if a is Action.PUSH and handle_of(n) is not None:
             a = Action.CLOSE
         if a is Action.PULL and handle_of(n) is not None:
@@ -507,6 +561,11 @@ class _Compiler:
         from unimanip.tools.skills.ops import release_op
 
         base: Optional[Node] = None
+        if step.destination is not None and step.destination.relation == "at":
+            # "stack all the blocks on the top right corner": the base goes there first.
+            order = stack_order(objects)
+            self._place_at(order[:1], step.destination, step)
+            return self._stack(order, Step(Action.STACK, step.objects, None, step.text, step.verb))
         if step.destination is not None and step.destination.ref is not None:
             base = self.nodes_of(step.destination.ref, "dest", step)[0]
             self.mentions.append(_Mention([base], "dest"))
@@ -573,6 +632,23 @@ class _Compiler:
             self._place(n, t, Destination(dest.relation, None), step)
 
 
+def _names_a_kind(words: Sequence[str]) -> bool:
+    """Whether the words before a noun make a kind of it ("sliding cabinet", "olive
+    bowl" as a bowl for olives?) rather than a property: a gerund, or a concrete noun
+    as WordNet's most frequent sense -- and not a colour word."""
+    from unimanip.perception.lexicon import get_wordnet
+
+    wn = get_wordnet("noun")
+    for w in words:
+        if w.endswith("ing"):
+            continue
+        senses = wn.synsets(w) if wn is not None else []
+        if not senses or senses[0].lexname not in ("noun.artifact", "noun.food", "noun.plant",
+                                                   "noun.object", "noun.substance"):
+            return False
+    return True
+
+
 def _fits_action(action: Action):
     """What "it" can be for an action: a drawer for open/close, a button for press."""
     from unimanip.tools.skills.drawer import handle_of
@@ -622,6 +698,7 @@ def stack_order(blocks: Sequence[Node]) -> list[Node]:
 
 
 CORNERS = ("top_left", "top_right", "bottom_left", "bottom_right")
+SIDES = ("top_center", "middle_left", "middle_right", "bottom_center")
 
 
 def corner_by(xy: np.ndarray, order: str, workspace=None) -> str:

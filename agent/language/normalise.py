@@ -20,7 +20,7 @@ _LEADING = [
     r"(?:i|we) want", r"(?:i|we) need",
     r"it would be (?:great|nice) if you could", r"do me a favou?r and",
     r"go ahead and", r"try to", r"help me", r"let'?s", r"let us",
-    r"make sure (?:that )?(?:you )?", r"be sure to", r"remember to", r"just",
+    r"make sure (?:that )?(?:you )?(?:to )?", r"be sure to", r"remember to", r"just",
 ]
 _LEADING_RE = re.compile(r"^(?:%s)\b\s*" % "|".join(_LEADING))
 _TRAILING_RE = re.compile(r"\s*\b(?:please|for me|thanks|thank you|now|right now|ok|okay|"
@@ -80,9 +80,10 @@ def edit1(a: str, b: str) -> bool:
     return False
 
 
-TYPO_MIN_LETTERS = 4
-"""Words shorter than this are never corrected: too many short words are one letter
-apart ("bin"/"pin"/"tin"), so a correction would be a guess."""
+TYPO_MIN_LETTERS = 3
+"""Words shorter than this are never corrected: two-letter words are one letter apart
+from too many others. A three-letter word is corrected only to a word it alone is one
+edit from ("bwl" -> "bowl"); real words ("bin", "pin") are never touched."""
 
 
 def correct_typos(words: list[str], vocabulary: set[str],

@@ -74,7 +74,8 @@ _FUNCTION = {"the", "a", "an", "and", "or", "of", "to", "in", "on", "at", "by", 
              "light", "lamp", "led", "handle", "door", "texture", "shade", "row", "half",
              "your", "my", "our", "you", "me", "us", "yourself", "i", "we", "between",
              "open", "closed", "shut", "other", "another", "find", "locate", "after", "before",
-             "then", "when", "once", "second", "first", "last", "lightest", "darkest"}
+             "then", "when", "once", "second", "first", "last", "lightest", "darkest", "longest",
+             "shortest", "tallest", "widest", "final", "adjacent", "directly", "immediately"}
 
 _SEPARATOR_WORDS = r"(?:and then|and after that|after that|afterwards|afterward|then|finally|" \
                    r"and finally|lastly|next(?=\s*,))"
@@ -144,8 +145,8 @@ class _Vocabulary:
 
 
 def _dictionary_word(w: str) -> bool:
-    """Whether WordNet knows ``w`` as a noun or a verb (a real word, not a typo)."""
-    for pos in ("noun", "verb"):
+    """Whether WordNet knows ``w`` (a real word, not a typo: "soft" is no "sort")."""
+    for pos in ("noun", "verb", "adj", "adv"):
         wn = get_wordnet(pos)
         if wn is not None and wn.lemmas(w):
             return True
@@ -191,7 +192,9 @@ def parse(text: str, lexicon: Optional[Lexicon] = None) -> Command:
 
 def _rewrite(t: str) -> str:
     """Fixed phrasings into the grammar's forms."""
-    t = re.sub(r"\bat\s+its\s+(north|south|east|west)\b", r"\1 of it", t)
+    # "the object at its west": the neighbour on that side (VIMA's grid wording).
+    t = re.sub(r"\b(the\s+)?(\w+)\s+(that\s+(?:is|was)\s+)?(?:previously\s+)?at\s+its\s+"
+               r"(north|south|east|west)\b", r"\1adjacent \2 \3\4 of it", t)
     # The plan is made from the scene as first seen, so "previously" is what it reads.
     t = re.sub(r"\bpreviously\b|\boriginally\b|\binitially\b|\bat first\b", " ", t)
     t = re.sub(r"\bthat\s+(?:is|are|was|were)\s+located\b|\blocated\b", " ", t)
@@ -213,6 +216,14 @@ def _rewrite(t: str) -> str:
     # Word order: the destination first ("into the bowl, put the orange"), the object
     # as the subject ("the apple goes on the plate"), a topic ("the carrot, put it ...").
     t = _reorder(t)
+    # "take the orange out of the bowl and ...": where it is, said as a source.
+    t = re.sub(r"\b(take|get|pick up|grab|lift|remove)\s+((?:the|a|an)\s+.+?)\s+(?:out\s+of|from)\s+"
+               r"(?!the\s+(?:top|bottom|left|right|front|back|rear)\b)"
+               r"((?:the|a|an)\s+\w+(?:\s+\w+)?)(?=\s+and\b|\s*,|\s+then\b|$)",
+               r"\1 \2 that is in \3", t)
+    t = re.sub(r"^slide\s+(.+?)\s+(?:to\s+the\s+)?(left|right)$", r"push \1 to the \2", t)
+    t = re.sub(r"^match\s+(.+?)\s+(?:to|with)\s+(.+?)\s+by\s+colou?rs?$",
+               r"put \1 in \2 with matching colors", t)
     # "put the blocks on top of each other", "pile the cubes into a tower": a stack.
     t = re.sub(r"^(?:put|place|set|stack|pile|arrange)\s+(.+?)\s+(?:on\s+top\s+of|on|onto)\s+"
                r"(?:each\s+other|one\s+another)$", r"stack \1", t)
@@ -255,7 +266,13 @@ def _temporal(t: str) -> str:
     m = re.fullmatch(r"(.+?)\s+(?:after|once)\s+(?:you(?:'ve|\s+have)?\s+)?(\w+)\s+(.+)", t)
     if m and _gerund(m.group(2)) in {f.split()[0] for f in VERBS} and \
             re.match(r"(?:%s)\b" % _VERB_ALT, m.group(1)):
-        return f"{_gerund(m.group(2))} {m.group(3)} then {m.group(1)}"
+        # "close the drawer after you put the cube in it": "it" is the drawer, named in
+        # the clause that now comes second.
+        first = m.group(3)
+        hit = _verb_at(m.group(1).split())
+        if hit is not None and re.search(r"\bit\b", first):
+            first = re.sub(r"\bit\b", " ".join(m.group(1).split()[hit[1]:]), first, count=1)
+        return f"{_gerund(m.group(2))} {first} then {m.group(1)}"
     m = re.fullmatch(r"(.+?)\s+before\s+(?:you\s+)?(\w+)\s+(.+)", t)
     if m and _gerund(m.group(2)) in {f.split()[0] for f in VERBS} and \
             re.match(r"(?:%s)\b" % _VERB_ALT, m.group(1)):
@@ -390,11 +407,13 @@ def _particle(action: Action, verb: str, rest: str) -> tuple[Action, str]:
     """A particle after the object: "turn the light on", "put it back", "pick it up"."""
     words = rest.split()
     head = verb.split()[0]
-    if words and (head, words[-1]) in PARTICLE_VERBS:
+    if words and (head, words[-1]) in PARTICLE_VERBS and \
+            not (len(words) > 1 and words[-2] in ("the", "a", "its", "their")):  # "in the back"
         return PARTICLE_VERBS[(head, words[-1])], " ".join(words[:-1])
     m = re.match(r"^(.+?)\s+back(?:\s+(?:where|to where)\s+(?:it|they)\s+(?:was|were|came from)"
                  r"|\s+in\s+(?:its|their)\s+(?:place|places|spot|spots))?$", rest)
-    if m and head in ("put", "set", "place", "move", "bring"):
+    if m and head in ("put", "set", "place", "move", "bring") and \
+            not re.search(r"\b(?:the|in|at|to|on)$", m.group(1)):   # "in the back" is a place
         return Action.PUT_BACK, m.group(1)
     return action, rest
 
@@ -404,7 +423,7 @@ def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexico
     action, rest = _particle(action, verb, rest)
     rest, trailing_not = _trailing_exclusion(rest, lex)
     if action in (Action.PLACE, Action.INSERT, Action.POUR, Action.STACK) or \
-            (action in (Action.PUSH, Action.PULL) and _destination_split(rest, lex)):
+            (action in (Action.PUSH, Action.PULL) and _moving(rest, lex)):
         splits = [_pour_split(rest, lex)] if action is Action.POUR else \
             _destination_splits(rest, lex)
         splits = [sp for sp in splits if sp is not None]
@@ -450,6 +469,13 @@ def _frame(action: Action, verb: str, rest: str, before: list[Step], lex: Lexico
     raise LanguageError("unparsed", f"cannot read {text!r}", ())
 
 
+def _moving(rest: str, lex: Lexicon) -> bool:
+    """"push the block to the left of the bowl" moves it; "push the button on the left"
+    names which button."""
+    split = _destination_split(rest, lex)
+    return split is not None and split[1].relation not in ("on", "in", "at")
+
+
 def _raise_where(text: str, verb: str, rest: str):
     raise LanguageError("unparsed", f"cannot read {text!r}: {verb} {rest!r} where? say e.g. "
                         f"'{verb} the apple to the bowl'", tuple(rest.split()[-1:]))
@@ -464,6 +490,8 @@ def _placement(action: Action, x: str, dest: Destination, trailing_not: Optional
                 for o in objs]
     if action is Action.STACK:
         objs = [_one_set(objs, x)]
+    if action is Action.INSERT and dest.relation not in ("in",):
+        action = Action.PLACE   # "stick the cube on top of the other": a placement
     if action is Action.STACK and dest.relation in ("on", "to", "in") and \
             len(objs) == 1 and not objs[0].plural:
         action = Action.PLACE
@@ -570,6 +598,10 @@ def _destination(kind: str, m: re.Match, y: str, lex: Lexicon) -> Optional[Desti
         return Destination(kind if kind != "to" else "to", Ref("there", Quantifier.IT, text=y))
     if not _objectish(y):
         return None
+    if kind == "dir" and re.fullmatch(r"(?:the\s+)?(?:table|workspace|mat|board)", y):
+        d = next(w for w in m.group(0).split() if w in ("left", "right", "top", "bottom"))
+        return Destination("at", region={"left": "middle_left", "right": "middle_right",
+                                         "top": "top_center", "bottom": "bottom_center"}[d])
     if kind == "dir":
         d = m.group(0).split()
         direction = next(w for w in d if w in ("left", "right", "top", "bottom"))
@@ -602,6 +634,10 @@ def _dest_exclusion(y: str, lex: Lexicon) -> tuple[str, Optional[Ref]]:
 
 
 def _region(y: str) -> Optional[str]:
+    d = re.fullmatch(r"(?:the\s+)?(?:different|separate|distinct)\s+(corners|sides)"
+                     r"(?:\s+of\s+the\s+(?:table|workspace))?", y)
+    if d:
+        return f"distinct:{d.group(1)}"   # one each: the compiler assigns them
     m = _REGION_RE.match(y)
     if not m:
         return None
@@ -707,6 +743,10 @@ def _quantifier(t: str, lex: Lexicon) -> tuple[Quantifier, Optional[int], str]:
     if re.fullmatch(r"(?:all|everything|anything|all\s+(?:the\s+)?(?:objects|things|items))"
                     r"(?:\s+else)?", t):
         return Quantifier.ALL, None, ""
+    m = re.match(r"^(?:all\s+(?:of\s+)?(?:the\s+)?)(two|three|four|five|six|seven|eight|nine|ten|\d+)"
+                 r"\s+(.+)$", t)
+    if m and m.group(2).split()[0] not in ("cm", "mm", "m"):
+        return Quantifier.COUNT, _NUMBERS.get(m.group(1)) or int(m.group(1)), m.group(2)
     m = re.match(r"^(?:all|every|each)(?:\s+one)?(?:\s+of)?(?:\s+the)?\s+(.+)$", t)
     if m:
         return Quantifier.ALL, None, m.group(1)
@@ -782,7 +822,9 @@ def _check_noun(noun: str, lex: Lexicon, text: str) -> None:
 
     if " of " in noun:  # "the drawer of the cabinet", "the slot of the box": part and owner
         for side in noun.split(" of ", 1):
-            _check_noun(re.sub(r"^(?:the|a|an)\s+", "", side.strip()), lex, text)
+            side = re.sub(r"^(?:the|a|an)\s+", "", side.strip())
+            if side:
+                _check_phrase(side, lex, text)
         return
     words = noun.split()
     if len(words) <= 1 or noun in lex.surface_forms:

@@ -22,7 +22,8 @@ VERBS: dict[str, Action] = {
     # picking up
     "pick up": Action.PICK, "pick": Action.PICK, "lift up": Action.PICK, "lift": Action.PICK,
     "grasp": Action.PICK, "grab": Action.PICK, "hold": Action.PICK, "raise": Action.PICK,
-    "take hold of": Action.PICK, "get": Action.PICK, "fetch": Action.PICK, "seize": Action.PICK,
+    "take hold of": Action.PICK, "fetch": Action.PICK, "seize": Action.PICK,
+    "get": Action.PLACE,   # "get the cucumber into the basket"; with no place: a pick
     # placing
     "put down": Action.PLACE, "put": Action.PLACE, "place": Action.PLACE, "move": Action.PLACE,
     "set down": Action.PLACE, "set": Action.PLACE, "drop": Action.PLACE, "lay": Action.PLACE,
@@ -44,8 +45,10 @@ VERBS: dict[str, Action] = {
     "unstack": Action.UNSTACK, "unpile": Action.UNSTACK,
     # into
     "insert": Action.INSERT, "slide": Action.INSERT, "slot": Action.INSERT,
+    "slide left": Action.PUSH, "slide right": Action.PUSH,
     "plug": Action.INSERT,
     "pour out": Action.POUR, "pour": Action.POUR, "empty": Action.POUR, "tip": Action.POUR,
+    "dump": Action.POUR,
     # buttons, drawers, switches
     "press down": Action.PRESS, "press": Action.PRESS, "push down": Action.PRESS,
     "hit": Action.PRESS, "tap": Action.PRESS, "click": Action.PRESS, "depress": Action.PRESS,

@@ -2189,7 +2189,8 @@ def language_families(C: Cases) -> None:
     C.ops(NG, F, "put all the vegetables except the tomato in the basket",
           each_to(F, ids(F, "eggplant", "pepper", "cucumber"), F["basket"]), True)
     C.ops(NG, Fm, "put all the fruit other than the mango on the plate",
-          put(Fm, Fm["tomato"], Fm["plate"], "on"), note="the tomato is the other fruit")
+          each_to(Fm, ids(Fm, "tomato", "cucumber"), Fm["plate"], "on"), True,
+          note="the tomato and the cucumber are the other fruit (WordNet's definitions)")
     C.ops(NG, SB, "stack all the blocks except the pink one",
           stack_ops(SB, ["bar", "red", "blue"]))
     C.ops(NG, FMm, "put all the fruit except the apples in the bowl",
@@ -2596,7 +2597,8 @@ def language_families(C: Cases) -> None:
           each_to(F, ids(F, "tomato", "eggplant", "pepper", "cucumber"), F["basket"]), True,
           note="a tomato is a fruit and a vegetable")
     C.ops(CA, Fm, "put all the fruit on the plate",
-          each_to(Fm, ids(Fm, "tomato", "mango"), Fm["plate"], "on"), True)
+          each_to(Fm, ids(Fm, "tomato", "mango", "cucumber"), Fm["plate"], "on"), True,
+          note="WordNet defines the tomato and the cucumber as fruit eaten as vegetables")
     C.refuse(CA, A, "put the fruit in the bowl", note="three fruit: ambiguous")
     C.ops(CA, SG, "put the yellow fruit in the bowl", put(SG, SG["banana"], SG["bowl"]))
     C.refuse(CA, DI, "put the apple in the dish", note="a plate and a bowl are dishes")

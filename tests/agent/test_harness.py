@@ -316,5 +316,16 @@ def test_cli_bad_input_and_threshold(tmp_path):
     assert p.returncode == 2 and "no cases of family" in p.stderr
     p = _cli("eval-prompts", "--prompts", str(tmp_path))
     assert p.returncode == 2 and "no prompt-harness dataset" in p.stderr
-    p = _cli("eval-prompts", "--family", "sort", "--min-exact", "0.9")
-    assert p.returncode == 1 and "sort" in p.stdout
+    # A dataset whose one case expects a node the command does not name: the brain
+    # cannot reach the threshold, so the command fails.
+    from unimanip.agent.harness import CASES_FILE, load_cases
+    case = next(c for c in load_cases() if c.family == "place" and c.expected_ops)
+    wrong = dict(case.expected)
+    wrong["ops"] = [dict(op, args=dict(op["args"], node="no_such_node")) for op in case.expected_ops]
+    d = tmp_path / "unreachable"
+    d.mkdir()
+    (d / CASES_FILE).write_text(json.dumps({"id": "x-001", "family": "place",
+                                            "command": case.command, "sosg": case.sosg,
+                                            "expected": wrong}) + "\n")
+    p = _cli("eval-prompts", "--prompts", str(d), "--min-exact", "0.9")
+    assert p.returncode == 1 and "place" in p.stdout

@@ -191,16 +191,16 @@ def test_an_indefinite_reference_chooses_one_and_says_which(blocks_and_bowls):
 def test_plural_sets_and_exclusions(fruit):
     plan = _plan("put all the fruit except the apple in the bowl", fruit)
     moved = {h for h, _ in _pairs(plan)}
-    # WordNet files the tomato under vegetables: it is not "fruit" here.
-    assert moved == {"strawberry_1", "banana_1"} and "apple_1" not in moved
+    # WordNet defines the tomato as a "fruit eaten as a vegetable": it is fruit too.
+    assert moved == {"strawberry_1", "tomato_1", "banana_1"} and "apple_1" not in moved
     plan = _plan("put the strawberry on the green plate, not the apple", fruit)
     assert _pairs(plan) == [("strawberry_1", "plate_1")]
 
 
 def test_counted_references_must_match_the_count(fruit):
     assert "asks for 2" in _plan("put the two fruits in the bowl", fruit).refusal
-    plan = _plan("put the three fruits in the bowl", fruit)
-    assert len(_pairs(plan)) == 3
+    plan = _plan("put the four fruits in the bowl", fruit)
+    assert len(_pairs(plan)) == 4
 
 
 def test_matching_colours_is_one_pick_and_place_per_block(blocks_and_bowls):
