@@ -813,14 +813,7 @@ def floor_spots(container: Node, held: Node, contents: list[Node], margin_m: flo
     score = np.round(np.minimum(gap[idx], enough_gap_m), 6)
     centre_d = np.round(np.hypot(U[idx], V[idx]), 6)
     order = idx[np.lexsort((V[idx], U[idx], centre_d, -score))]
-    spread = max(r_held, 0.02)
-    chosen: list[int] = []
-    for i in order:
-        if all(np.linalg.norm(pts[i] - pts[j]) >= spread for j in chosen):
-            chosen.append(int(i))
-            if len(chosen) == k:
-                break
-    return [out[i].copy() for i in chosen]
+    return [out[i].copy() for i in _spread_out(pts, order, max(r_held, 0.02), k)]
 
 
 def table_target(args: MoveToArgs, ctx: ToolContext) -> np.ndarray:
@@ -898,14 +891,19 @@ def table_spots(target_xy, held: Optional[Node], others: list[Node], spec,
     first = np.where(free[idx], np.round(dist[idx], 6), 10.0 - np.minimum(clear[idx], 1.0))
     order = idx[np.lexsort((-np.round(np.minimum(clear[idx], 0.05), 6), ~seen[idx], first,
                             ~free[idx]))]
-    spread = max(r_held, 0.02)
+    return [pts[i].copy() for i in _spread_out(pts, order, max(r_held, 0.02), k)]
+
+
+def _spread_out(pts: np.ndarray, order, spread_m: float, k: int) -> list[int]:
+    """Up to ``k`` indices taken in ``order``, each at least ``spread_m`` from those
+    already taken (so a spot that fails to plan is not retried 1 cm away)."""
     chosen: list[int] = []
     for i in order:
-        if all(np.linalg.norm(pts[i] - pts[j]) >= spread for j in chosen):
+        if all(np.linalg.norm(pts[i] - pts[j]) >= spread_m for j in chosen):
             chosen.append(int(i))
             if len(chosen) == k:
                 break
-    return [pts[i].copy() for i in chosen]
+    return chosen
 
 
 SIDE_OFFSETS_RAD = tuple(math.radians(d) for d in (0, 10, -10, 20, -20, 30, -30))

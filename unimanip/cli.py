@@ -178,6 +178,23 @@ def _brain_names():
     return BRAINS.names()
 
 
+def brain_option():
+    """``--brain``, shared by run, eval and eval-prompts."""
+    return typer.Option("rule", help="Brain: rule (offline default), openai, hf, or a plugin.",
+                        callback=one_of(_brain_names, "brain"))
+
+
+def brain_url_option():
+    return typer.Option(None, help="openai brain: server base URL.",
+                        callback=not_blank("give the server's base URL, e.g. "
+                                           "http://localhost:8000/v1"))
+
+
+def brain_model_option():
+    return typer.Option(None, help="openai: model name; hf: model path.",
+                        callback=not_blank("give a model name or path"))
+
+
 @app.callback()
 def _root(verbose: bool = typer.Option(False, "--verbose", "-v", help="Log progress to stderr.")) -> None:
     logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,

@@ -15,7 +15,9 @@ from unimanip.cli import (
     EXIT_BAD_INPUT,
     EXIT_OK,
     EXIT_TASK_FAILED,
-    _brain_names,
+    brain_model_option,
+    brain_option,
+    brain_url_option,
     _config,
     _detector_names,
     _robot_names,
@@ -153,16 +155,9 @@ def run(command: Optional[str] = typer.Argument(
         robot: Optional[str] = typer.Option(None, help="Robot (a1, rm65, or a plugin).",
                                             callback=one_of(_robot_names, "robot")),
         seed: int = typer.Option(0, help="Randomisation seed (>= 0).", callback=_seed_option()),
-        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf.",
-                                  callback=one_of(_brain_names, "brain")),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
-                                                callback=not_blank(
-                                                    "give the server's base URL, e.g. "
-                                                    "http://localhost:8000/v1")),
-        brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model "
-                                                  "path.",
-                                                  callback=not_blank("give a model name or "
-                                                                     "path")),
+        brain: str = brain_option(),
+        brain_url: Optional[str] = brain_url_option(),
+        brain_model: Optional[str] = brain_model_option(),
         perception: str = typer.Option("classic", help="Detector backend (oracle = simulator "
                                        "ground truth, evaluation only).",
                                        callback=one_of(_detector_names, "detector")),

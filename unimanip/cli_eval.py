@@ -23,7 +23,9 @@ from unimanip.cli import (
     EXIT_BAD_INPUT,
     EXIT_OK,
     EXIT_TASK_FAILED,
-    _brain_names,
+    brain_model_option,
+    brain_option,
+    brain_url_option,
     _detector_names,
     _image_size,
     _seed_option,
@@ -108,15 +110,9 @@ def eval_cmd(
         variant: Optional[str] = typer.Option(None, help="V1, V2, V3 or a comma list (default: V3; "
                                               "V1,V2,V3 for long-horizon).",
                                               callback=_names_in(_variants, "variant", upper=True)),
-        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf.",
-                                  callback=one_of(_brain_names, "brain")),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
-                                                callback=not_blank(
-                                                    "give the server's base URL, e.g. "
-                                                    "http://localhost:8000/v1")),
-        brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model path.",
-                                                  callback=not_blank("give a model name or "
-                                                                     "path")),
+        brain: str = brain_option(),
+        brain_url: Optional[str] = brain_url_option(),
+        brain_model: Optional[str] = brain_model_option(),
         perception: str = typer.Option("classic", help="Detector backend (oracle = simulator "
                                        "ground truth, evaluation upper bound only).",
                                        callback=one_of(_detector_names, "detector")),

@@ -14,7 +14,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from unimanip.cli import (EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, _brain_names, app,
+from unimanip.cli import (EXIT_BAD_INPUT, EXIT_OK, EXIT_TASK_FAILED, app, brain_model_option, brain_option, brain_url_option,
                           at_least, between, err, not_blank, one_of, out, user_errors)
 from unimanip.errors import UniManipError
 
@@ -26,16 +26,9 @@ def _pct(x: float) -> str:
 @app.command("eval-prompts")
 @user_errors
 def eval_prompts(
-        brain: str = typer.Option("rule", help="Brain: rule (offline default), openai, hf, or "
-                                  "a plugin.", callback=one_of(_brain_names, "brain")),
-        brain_url: Optional[str] = typer.Option(None, help="openai brain: server base URL.",
-                                                callback=not_blank(
-                                                    "give the server's base URL, e.g. "
-                                                    "http://localhost:8000/v1")),
-        brain_model: Optional[str] = typer.Option(None, help="openai: model name; hf: model "
-                                                  "path.",
-                                                  callback=not_blank("give a model name or "
-                                                                     "path")),
+        brain: str = brain_option(),
+        brain_url: Optional[str] = brain_url_option(),
+        brain_model: Optional[str] = brain_model_option(),
         prompts: Optional[Path] = typer.Option(None, "--prompts", help="Folder with "
                                                "plan_cases.jsonl (or the .jsonl file); "
                                                "default: the packaged dataset.", exists=True),

@@ -26,8 +26,8 @@ import numpy as np
 from unimanip.agent.brains.base import PlanRequest, ReflectRequest, VerifyRequest
 from unimanip.agent.language.compiler import Refusal, compile_command
 from unimanip.agent.language.parser import LanguageError, parse
-from unimanip.agent.ops import Diagnosis, Expect, ExpectKind, Op, Plan, Reflection, Verdict
-from unimanip.memory.sosg import SOSG, Node, Role
+from unimanip.agent.ops import Diagnosis, Op, Plan, Reflection, Verdict
+from unimanip.memory.sosg import SOSG, Node
 from unimanip.tools.skills.drawer import DRAWER_PLAY_M, DRAWER_STROKE_M, drawer_ops  # noqa: F401
 from unimanip.tools.skills.insert import insert_ops as _insert_ops  # noqa: F401
 from unimanip.tools.skills.limits import RobotLimits

@@ -11,7 +11,6 @@ the robot's own limits, so the motion is the one any brain's skill call gets.
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass, field
 from typing import Optional, Sequence
@@ -397,7 +396,6 @@ class _Compiler:
 
     def _grasp(self, n: Node, step: Step, pour: bool = False) -> None:
         from unimanip.tools.skills.ops import grasp_op
-        from unimanip.tools.skills.pour import pour_grasp_op
 
         if self.held == n.id:
             return
