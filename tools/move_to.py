@@ -38,7 +38,7 @@ from unimanip.tools.motion_support import (HOLD_MIN_OPENING_M, box_corners, foll
                                            node_box, planning_failure, trajectory_failure,
                                            transit_views, yaws_by_margin)
 from unimanip.tools.operate import straight_trajectory
-from unimanip.tools.regions import RegionName, region_centre, workspace_of
+from unimanip.tools.regions import RegionName, region_box, region_centre, workspace_of
 
 TRANSIT_Z_M = 0.20
 """Height of the tcp above the table for lifts and retreats, metres."""
@@ -545,7 +545,11 @@ class MoveTo(Tool):
         (``left_of`` ...): on the table beside the node on that side (:func:`side_spots`)."""
         if node is None:
             target = table_target(args, ctx)
-            spots = table_spots(target, held, _others(ctx, held), ctx.body.spec, frames)
+            # A region is a cell of the table: the spot stays inside it (a full cell is
+            # an error to report, not a reason to put the thing somewhere else).
+            within = region_box(args.region, workspace_of(ctx)) if args.region else None
+            spots = table_spots(target, held, _others(ctx, held), ctx.body.spec, frames,
+                                within=within)
             free = bool(np.allclose(spots[0], target))
             return [([s + np.asarray(args.offset_m[:2]) for s in spots], 0.0,
                      f"the table {table_target_name(args)}"
@@ -860,7 +864,7 @@ def _table_candidates(pts: np.ndarray, r_held: float, others: list[Node], spec,
 
 def table_spots(target_xy, held: Optional[Node], others: list[Node], spec,
                 frames: list[Observation] = (), k: int = 4,
-                r_held: Optional[float] = None) -> list[np.ndarray]:
+                r_held: Optional[float] = None, within=None) -> list[np.ndarray]:
     """Release points on the table (xy, F_b) for a held thing asked to go at
     ``target_xy``, best first: the point itself when it is free and reachable, else the
     nearest free reachable points around it (rings TABLE_SPOT_RING_M apart, out to
@@ -868,6 +872,7 @@ def table_spots(target_xy, held: Optional[Node], others: list[Node], spec,
     before it. Free: the held thing's circle (:func:`_radius`) at least
     TABLE_SPOT_MARGIN_M off every node of ``others``. Ties go to a spot a frame sees,
     then to the larger clearance. When nothing near is free, the most clear spots.
+    ``within`` ((x_lo, x_hi), (y_lo, y_hi)) keeps only points inside that box.
     ToolArgumentError when nothing around the point is within reach."""
     target = np.asarray(target_xy, dtype=float)[:2]
     r_held = (_radius(held) if held is not None else 0.0) if r_held is None else r_held
@@ -880,6 +885,11 @@ def table_spots(target_xy, held: Optional[Node], others: list[Node], spec,
             pts.append(target + rho * np.array([math.cos(ang), math.sin(ang)]))
             dist.append(rho)
     pts, dist = np.array(pts), np.array(dist)
+    if within is not None:
+        # ((x_lo, x_hi), (y_lo, y_hi)): only points whose centre is in that box.
+        (x0, x1), (y0, y1) = within
+        keep = (pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)
+        pts, dist = pts[keep], dist[keep]
     reach, clear, free, seen = _table_candidates(pts, r_held, others, spec, frames)
     idx = np.flatnonzero(reach)
     if not len(idx):

@@ -23,6 +23,7 @@ from unimanip.agent.language.parser import STATE_WORDS
 from unimanip.agent.ops import Expect, ExpectKind, Op
 from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.perception.grounding import seen_of
+from unimanip.tools.regions import REGIONS
 from unimanip.perception.lexicon import default_lexicon
 from unimanip.perception.query import (Ambiguous, Match, NotFound, QueryError, _singular,
                                        parse_query, resolve, select)
@@ -368,10 +369,21 @@ class _Compiler:
         if dest.correspondence is not None:
             return self._correspond(objects, dest, step)
         if dest.relation == "at":
+            if step.objects.plural and dest.region and dest.region in REGIONS:
+                objects = self._not_there_yet(objects, dest.region)
             return self._place_at(objects, dest, step)
         target = self.nodes_of(dest.ref, "dest", step, avoid=())[0]
         self.mentions.append(_Mention([target], "dest"))
         movers = [n for n in objects if n.id != target.id]
+        if step.objects.plural and a is Action.PLACE:
+            # "put all the blocks in the bowl": those already in it stay (a replan after a
+            # miss starts from the scene as it is now).
+            there = [n for n in movers if any(r.value in ("in", "on") for r in
+                                              self.sosg.relation_between(n.id, target.id))]
+            if there and len(there) < len(movers):
+                self.notes.append(f"already {dest.relation} {target.id}: "
+                                  + ", ".join(n.id for n in there))
+                movers = [n for n in movers if n not in there]
         if not movers:
             raise Refusal(f"{step.text!r}: {target.id} cannot go {dest.relation} itself")
         if len(movers) < len(objects):
@@ -420,6 +432,17 @@ class _Compiler:
         self.ops.append(release_op(n, target, rel, why=f"put {n.id} {rel.replace('_', ' ')} "
                                                        f"{target.id}", **extra))
         self.held = None
+
+    def _not_there_yet(self, objects: list[Node], region: str) -> list[Node]:
+        """Of a set going to a region, those not already in it (all, if all are)."""
+        from unimanip.tools.regions import in_region
+
+        there = [n for n in objects if in_region(n.position_m[:2], region, self.workspace)]
+        if there and len(there) < len(objects):
+            self.notes.append(f"already in the {region.replace('_', ' ')}: "
+                              + ", ".join(n.id for n in there))
+            return [n for n in objects if n not in there]
+        return objects
 
     def _place_at(self, objects: list[Node], dest: Destination, step: Step) -> None:
         region = dest.region or "center"
@@ -506,7 +529,7 @@ class _Compiler:
             raise Refusal(f"{step.text!r}: no button or switch seen to turn the "
                           f"{phrase} {'on' if step.action is Action.TURN_ON else 'off'}",
                           "not_found", ["button"])
-        said = [b for b in buttons if b.semantic.context]
+        said = [b for b in buttons if any(w in b.semantic.context.lower() for w in LIGHT_WORDS)]
         if said:
             # What a button says it switches (its description) decides which light.
             key = [w for w in phrase.split() if w not in ("light", "lights", "the")] or ["light"]

@@ -50,9 +50,6 @@ class LanguageError(UniManipError):
         self.words = tuple(words)
 
 
-REGIONS = ("top_left", "top_center", "top_right", "middle_left", "center", "middle_right",
-           "bottom_left", "bottom_center", "bottom_right")
-"""Workspace cells: top = far from the robot (+x), left = the robot's left (+y)."""
 
 _NUMBERS = {"two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
             "nine": 9, "ten": 10}
