@@ -137,7 +137,8 @@ class PoleSeen:
 
 
 def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
-              around_m: Optional[np.ndarray] = None) -> Optional[RingHole]:
+              around_m: Optional[np.ndarray] = None, points_rgb: Optional[np.ndarray] = None,
+              around_rgb: Optional[np.ndarray] = None) -> Optional[RingHole]:
     """The hole of a ring lying flat, from its cluster's F_b points (N, 3), or None.
 
     Raised points (above :data:`RING_RAISED_SHARE` of the height between ``support_z_m``
@@ -147,7 +148,10 @@ def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
     (:data:`RING_MIN_OPEN_SHARE`). ``around_m`` (M, 3), the F_b points of everything the
     view saw there (other clusters too), must show the support through the middle
     (:data:`RING_MIN_SEE_THROUGH` of them low): a pole through a ring leaves a gap that
-    does, the cap of a button in its housing does not."""
+    does, the cap of a button in its housing does not. With the colours (``points_rgb``
+    (N, 3) of the cluster, ``around_rgb`` (M, 3) of ``around_m``), the low middle must
+    not be the object's own colour: a shallow bowl's thin floor is as low as the table
+    seen through a ring, but it is the bowl's colour (:data:`FLOOR_SAME_COLOUR_DE`).""" 
     pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     height = float(top_z_m - support_z_m)
@@ -172,11 +176,47 @@ def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
         return None
     if around_m is not None:
         a = np.asarray(around_m, dtype=float).reshape(-1, 3)
-        a = a[np.all(np.isfinite(a), axis=1)]
-        a = a[np.linalg.norm(a[:, :2] - centre, axis=1) < 0.8 * r_in]
-        if len(a) and float((a[:, 2] < low_z).mean()) < RING_MIN_SEE_THROUGH:
+        ok = np.all(np.isfinite(a), axis=1)
+        a = a[ok]
+        near = np.linalg.norm(a[:, :2] - centre, axis=1) < 0.8 * r_in
+        a_in = a[near]
+        if len(a_in) and float((a_in[:, 2] < low_z).mean()) < RING_MIN_SEE_THROUGH:
             return None
+        if around_rgb is not None and points_rgb is not None and len(a_in):
+            rgb = np.asarray(around_rgb, dtype=float).reshape(-1, 3)[ok][near]
+            floor = rgb[a_in[:, 2] < low_z]
+            own = np.asarray(points_rgb, dtype=float).reshape(-1, 3)
+            own = own[np.all(np.isfinite(np.asarray(points_m, dtype=float).reshape(-1, 3)), axis=1)]
+            band = own[pts[:, 2] > support_z_m + RING_RAISED_SHARE * height] if len(own) == len(pts) \
+                else own
+            if len(floor) >= RING_MIN_POINTS and len(band):
+                de = _chroma_difference(np.median(floor, axis=0), np.median(band, axis=0))
+                log.debug("ring_hole: middle %d points, chroma difference %.1f", len(floor), de)
+                if de < FLOOR_SAME_COLOUR_DE:
+                    return None   # the middle is the object's own floor: a bowl, not a ring
     return RingHole(np.asarray(centre, dtype=float), r_out, r_in)
+
+
+FLOOR_SAME_COLOUR_DE = 25.0
+"""Chroma difference (CIE a*b*, lightness left out: the inside of a bowl is in its own
+shadow) below which the middle seen through a band is the band's own colour -- a
+bowl's floor -- not what it lies on. Tuned on episodes, and to be re-checked under
+colour and light variation: the rebuilt CLIPort / Code-as-Policies bowls (12 cm, 3 cm
+deep) measured 2-18 between floor and rim, the toy ring of lh10 on its table 61."""
+
+
+def _chroma_difference(rgb_a, rgb_b) -> float:
+    """Distance of two sRGB colours (0-255) in the CIE a*b* plane (D65)."""
+    return float(np.linalg.norm((_lab(rgb_a) - _lab(rgb_b))[1:]))
+
+
+def _lab(rgb) -> np.ndarray:
+    c = np.asarray(rgb, dtype=float) / 255.0
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722],
+                    [0.0193, 0.1192, 0.9505]]) @ lin / np.array([0.9505, 1.0, 1.089])
+    f = np.where(xyz > 0.008856, np.cbrt(xyz), 7.787 * xyz + 16 / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
 
 
 def pole_on_plate(points_m: np.ndarray, support_z_m: float,
@@ -299,8 +339,12 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
 
     def points() -> np.ndarray:   # the mask's F_b points, lifted when first wanted
         if "points" not in seen:
-            seen["points"] = masked_points(frame, prop.mask)[0]
+            seen["points"], seen["rgb"] = masked_points(frame, prop.mask)
         return seen["points"]
+
+    def colours() -> np.ndarray:
+        points()
+        return seen["rgb"]
 
     support = float(geom.centroid_m[2] - geom.extents_m[2] / 2)
     ext = geom.extents_m
@@ -310,12 +354,14 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
     thin = max(ext[:2]) <= POLE_MAX_WIDTH_M and ext[2] >= POLE_MIN_RISE_M
     if prop.backend == "classic":
         min_fit = float(getattr(perception.detector, "min_fit", 0.02))
-        def around() -> np.ndarray:   # all that the frame saw in the mask's box
-            return masked_points(frame, _box(prop.mask))[0]
+        def around() -> tuple[np.ndarray, np.ndarray]:   # all the frame saw in the mask's box
+            if "around" not in seen:
+                seen["around"] = masked_points(frame, _box(prop.mask))
+            return seen["around"]
 
         label, score, new_geom = _structural_label(lex, prop, geom, points, around, support,
                                                    pole, _cut(prop, perception, occluded=False),
-                                                   sosg, node, min_fit)
+                                                   sosg, node, min_fit, colours)
     else:
         label, score = prop.label, prop.score
         new_geom = _plate_geometry(geom, pole) if label == PEG_BOARD and pole is not None \
@@ -369,7 +415,8 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
 def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
                       points: Callable[[], np.ndarray], around: Callable[[], np.ndarray],
                       support: float, pole: Optional[PoleSeen], cut_off: bool, sosg: SOSG,
-                      node: Optional[Node], min_fit: float
+                      node: Optional[Node], min_fit: float,
+                      colours: Optional[Callable[[], np.ndarray]] = None
                       ) -> tuple[Optional[str], float, ObjectGeometry]:
     """(label, score, geometry) of a classic proposal given the structural cues
     (``points()`` gives its F_b points, ``around()`` those of all that was seen in its
@@ -381,9 +428,11 @@ def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
     fill = geom.footprint_fill if whole else None
     if not cut_off:   # a ring cut by the image border shows no closed band
         fit = lex.category_likelihood(RING, None, geom.extents_m, colour, fill)
-        if fit >= RING_MIN_FIT and ring_hole(points(), support, geom.top_z_m,
-                                             around()) is not None:
-            return RING, fit, geom
+        if fit >= RING_MIN_FIT:
+            near, near_rgb = around()
+            if ring_hole(points(), support, geom.top_z_m, near,
+                         colours() if colours is not None else None, near_rgb) is not None:
+                return RING, fit, geom
     if pole is not None:   # the lexicon's size of a peg board is with its pole
         fit = lex.category_likelihood(PEG_BOARD, None, geom.extents_m, colour, fill)
         if fit >= BOARD_MIN_FIT:

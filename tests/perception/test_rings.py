@@ -242,3 +242,16 @@ def test_a_ring_threaded_on_the_pole_is_still_a_ring_and_on_the_board():
         assert Relation.ON in g.relation_between(ring.id, board.id)
         pole = pole_part(board)
         assert np.linalg.norm(pole.pose[:2, 3] - pole_axis[:2]) < 0.003
+
+
+def test_a_shallow_bowl_whose_floor_is_its_own_colour_is_no_ring():
+    """A 12 cm bowl 3 cm deep: its thin floor lies as low as the table seen through a
+    ring; what tells them apart is the colour of that middle."""
+    band = _ring_cloud(outer=0.06, inner=0.045, height=0.03)
+    r = np.linalg.norm(band[:, :2] - [0.3, 0.1], axis=1)
+    band = band[r >= 0.045]
+    seen = _around_a_middle(0.002, 0.045, 0.002, hole=0.045)
+    red, shaded_red, beige = (200, 40, 40), (150, 28, 30), (225, 210, 180)
+    band_rgb = np.tile(red, (len(band), 1))
+    assert ring_hole(band, 0.0, 0.03, seen, band_rgb, np.tile(beige, (len(seen), 1))) is not None
+    assert ring_hole(band, 0.0, 0.03, seen, band_rgb, np.tile(shaded_red, (len(seen), 1))) is None
