@@ -401,7 +401,8 @@ class Agent:
                           experience=self._recall_task(command), image=self._image(),
                           feedback=feedback,
                           gripper_max_width_m=self.body.spec.gripper_max_width_m,
-                          robot_limits=self.limits, workspace=workspace_of(self.ctx))
+                          robot_limits=self.limits, workspace=workspace_of(self.ctx),
+                          holding=self.ctx.holding)
         error = ""
         try:
             for _ in range(self.config.max_brain_retries + 1):

@@ -69,6 +69,9 @@ class PlanRequest:
     (:class:`unimanip.tools.skills.limits.RobotLimits`); None: the A1's. A brain that
     builds skill ops itself (the ``rule`` brain) passes them on; skill calls in a plan
     are expanded by the agent with them anyway."""
+    holding: Optional[str] = None
+    """The node id the gripper holds as the command begins (a previous command picked it
+    up), or None: "put the block in the drawer" then means that block."""
     workspace: Optional[Any] = None
     """The table box named regions split (:class:`unimanip.tools.regions.Workspace`, a
     task parameter); None: :func:`unimanip.tools.regions.default_workspace`."""

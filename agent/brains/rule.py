@@ -80,7 +80,7 @@ class RuleBrain:
             return Plan(refusal=str(exc))
         try:
             out = compile_command(cmd, request.sosg, request.gripper_max_width_m,
-                                  request.robot_limits, request.workspace)
+                                  request.robot_limits, request.workspace, request.holding)
         except Refusal as exc:
             return Plan(refusal=str(exc), missing=exc.missing)
         steps = "; ".join(f"{s.action.value} {s.objects.text or s.objects.phrase}" for s in cmd.steps)

@@ -734,11 +734,17 @@ def corner_by(xy: np.ndarray, order: str, workspace=None) -> str:
 
 
 def compile_command(cmd: Command, sosg: SOSG, gripper_max_width_m: float = 0.06,
-                    limits=None, workspace=None) -> Compiled:
+                    limits=None, workspace=None, holding: Optional[str] = None) -> Compiled:
     """The ops of ``cmd`` on ``sosg``; :class:`Refusal` when it cannot be done.
     ``limits``: the robot's (``RobotLimits``, default the A1's); ``workspace``: the table
-    box regions split (default :func:`unimanip.tools.regions.default_workspace`)."""
+    box regions split (default :func:`unimanip.tools.regions.default_workspace`);
+    ``holding``: the node the hand holds as the command begins."""
     c = _Compiler(sosg, gripper_max_width_m, limits, workspace)
+    if holding is not None and holding in c.nodes:
+        # What the hand holds from before is already "named": "put the block in the
+        # drawer" after "pick up the red block" is that block, and it is not grasped again.
+        c.held = holding
+        c.mentions.append(_Mention([c.nodes[holding]], "object"))
     absent: list[Refusal] = []
     for step in merge_pick_and_place(cmd.steps):
         try:

@@ -253,3 +253,14 @@ def test_a_light_is_switched_by_the_one_button():
 def test_missing_objects_are_all_named(fruit):
     plan = _plan("put the hammer in the bowl and the kiwi on the plate", fruit)
     assert not plan.ops and len(plan.missing) == 2
+
+
+def test_what_the_hand_holds_is_the_one_meant(blocks_and_bowls):
+    """CALVIN's chains: "pick up the red block", then (a new command) "put the block in
+    the bowl" -- the block in the hand, not grasped again."""
+    req = PlanRequest(command="put the block in the blue bowl", sosg=blocks_and_bowls, tools=[],
+                      holding="cube_1")
+    plan = RuleBrain().plan(req)
+    assert [o.text() for o in plan.ops] == [
+        "move_to(node='bowl_2', release=True, relation='in')"]
+    assert "ambiguous" in _plan("put the block in the blue bowl", blocks_and_bowls).refusal
