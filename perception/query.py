@@ -764,7 +764,8 @@ class _Resolver:
             if t is a or t is b or L < 1e-6:
                 continue
             u = float(np.dot(t.xy - a.xy, ab)) / L ** 2
-            off = abs(float(np.cross(ab, t.xy - a.xy))) / L
+            d = t.xy - a.xy
+            off = abs(float(ab[0] * d[1] - ab[1] * d[0])) / L   # distance off the line
             if _BETWEEN_SPAN[0] <= u <= _BETWEEN_SPAN[1] and off <= _BETWEEN_OFF_M:
                 kept.append(t)
         if not kept:

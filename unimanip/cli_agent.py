@@ -190,6 +190,12 @@ def run(command: Optional[str] = typer.Argument(
 
         refusal = RuleBrain().read_text(command)
         if refusal:
+            if as_json:   # the episode's keys, for scripts that read every run the same way
+                print(json.dumps({"command": command, "status": "refused", "success": False,
+                                  "judged": False, "judge": None, "message": refusal,
+                                  "plan": [], "nodes_visited": [], "reflections": [],
+                                  "moved": False, "wall_time_s": 0.0}))
+                raise typer.Exit(EXIT_BAD_INPUT)
             raise UniManipError(f"refused: {refusal}")
     sc = scene_for(command, scene)
     acfg = AgentConfig.for_variant(variant, seed=seed, memory=memory)

@@ -327,10 +327,8 @@ categories:
     footprint: rectangular
     colours: [any]
     material: wood
-    # A toy block is a cube to a person (WordNet: "building block ... a stable unit of
-    # construction"; CLIPort, Code-as-Policies, VIMA and CALVIN all call theirs blocks).
-    synonyms: [block, toy block, building block]
-    plurals: [cubes, blocks, toy blocks, building blocks]
+    synonyms: []
+    plurals: [cubes]
     description: a small wooden or plastic cube with six square faces
     context:
       - a toy piece for stacking

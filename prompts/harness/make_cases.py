@@ -427,7 +427,7 @@ def sort_fruit_cubes(mirror=False):
     _fruit(sc, "a1", "apple", (0.28, 0.15), "red", 0.06)
     _fruit(sc, "a2", "apple", (0.34, -0.05), "red", 0.06)
     _cube(sc, "c1", (0.28, 0.00), "blue")
-    _cube(sc, "c2", (0.38, 0.14), "blue")
+    _cube(sc, "c2", (0.33, 0.10), "blue")   # clear of the basket (at 0.38 it lay in its footprint)
     _bowl(sc, "bowl", (0.46, -0.20), "white")
     _basket(sc, "basket", (0.50, 0.20))
     return sc

@@ -340,8 +340,25 @@ def test_skill_names_do_not_shadow_tools():
 # --------------------------------------------------------------------------- brains see them
 
 
+def _root_conftest_doubles():
+    """The test doubles of tests/conftest.py, loaded by path: under pytest-xdist the
+    module name ``conftest`` may be another folder's."""
+    import importlib.util
+    import sys
+
+    name = "unimanip_tests_root_conftest"
+    mod = sys.modules.get(name)
+    if mod is None:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1]
+                                                      / "conftest.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return mod.NoPerception, mod.RecordingBody
+
+
 def test_the_agent_shows_skills_and_expands_them_with_its_robots_limits(monkeypatch):
-    from conftest import NoPerception, RecordingBody
+    NoPerception, RecordingBody = _root_conftest_doubles()
 
     from unimanip.agent.brains.chat import tools_json
     from unimanip.agent.config import AgentConfig
@@ -384,7 +401,7 @@ def test_the_agent_shows_skills_and_expands_them_with_its_robots_limits(monkeypa
 
 
 def test_the_agent_refuses_a_bad_skill_call_before_anything_moves(monkeypatch):
-    from conftest import NoPerception, RecordingBody
+    NoPerception, RecordingBody = _root_conftest_doubles()
 
     from unimanip.agent.config import AgentConfig
     from unimanip.agent.graph import Agent
