@@ -126,6 +126,7 @@ class _Compiler:
                 raise Refusal(f"{what!r} is ambiguous: {len(items)} fit "
                               f"({', '.join(n.id for n in items)}); say which", "ambiguous")
             return items
+        self._check_one_colour(phrase, items, ref)
         if ref.quantifier is Quantifier.COUNT and len(items) != ref.count:
             kind = "ambiguous" if len(items) > ref.count else "not_found"
             raise Refusal(f"{what!r} asks for {ref.count}, but {len(items)} fit "
@@ -159,6 +160,27 @@ class _Compiler:
                                   f"means for a {words[-1]} (I can tell objects apart by kind, "
                                   "colour, size and position); rephrase without it", "unknown_words")
             q = q.spatial.anchor if q.spatial is not None else None
+
+    def _check_one_colour(self, phrase: str, items: list[Node], ref: Ref) -> None:
+        """Objects picked by a colour word must look alike: two "azure" blocks whose
+        measured hues lie far apart (a cyan one and a blue one the namer put in one
+        bin) are not both what "the cyan blocks" means -- ask, never move the wrong one."""
+        try:
+            q = parse_query(phrase, self.lex)
+        except QueryError:
+            return
+        if q.colour is None or len(items) < 2:
+            return
+        hues = {n.id: _hue_deg(n.physical.rgb) for n in items}
+        known = {k: h for k, h in hues.items() if h is not None}
+        if len(known) < 2:
+            return
+        spread = max(_hue_gap(a, b) for a in known.values() for b in known.values())
+        if spread > SAME_COLOUR_HUE_DEG:
+            listing = ", ".join(f"{k} (hue {h:.0f} deg)" for k, h in sorted(known.items()))
+            raise Refusal(f"{ref.text!r} is ambiguous: what I see as {q.colour} covers shades "
+                          f"{spread:.0f} degrees of hue apart ({listing}); say which",
+                          "ambiguous")
 
     def _the(self, phrase: str, ref: Ref) -> Node:
         self._check_compound(phrase, ref)
@@ -697,6 +719,29 @@ def merge_pick_and_place(steps: Sequence[Step]) -> list[Step]:
             continue
         out.append(s)
     return out
+
+
+SAME_COLOUR_HUE_DEG = 25.0
+"""Largest hue difference among objects a colour word picks out together. Two colours a
+person names apart are at least about 30 degrees of hue apart (the XKCD colour survey's
+cyan and blue centres: about 185 and 220 degrees; red, orange and yellow 0, 30, 55); one
+colour under one light varies by well under 20 (shading keeps the hue)."""
+CHROMA_MIN = 0.15
+"""Below this saturation (HSV) a colour has no meaningful hue (greys, whites, blacks)."""
+
+
+def _hue_deg(rgb) -> Optional[float]:
+    """HSV hue of an sRGB colour (0-255), degrees, or None for a grey."""
+    import colorsys
+
+    r, g, b = (float(v) / 255.0 for v in np.asarray(rgb, dtype=float)[:3])
+    h, s_, v = colorsys.rgb_to_hsv(r, g, b)
+    return None if s_ < CHROMA_MIN or v < 0.1 else 360.0 * h
+
+
+def _hue_gap(a: float, b: float) -> float:
+    d = abs(a - b) % 360.0
+    return min(d, 360.0 - d)
 
 
 def _rests_on(top: Node, below: Node) -> bool:
