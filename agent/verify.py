@@ -225,8 +225,9 @@ def side_holds(subject: Any, ref: Any, relation: str) -> tuple[bool, str]:
     """Whether ``subject`` lies on ``relation``'s side of ``ref`` (SOSG nodes; base
     frame: +x away from the robot, +y its left): within 45 degrees of the side's axis,
     footprints at most :data:`SIDE_MAX_GAP_M` apart."""
-    axis = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
-            "in_front_of": (-1.0, 0.0)}[relation]
+    from unimanip.perception.query import SIDE_AXES
+
+    axis = SIDE_AXES[relation]
     d = subject.position_m[:2] - ref.position_m[:2]
     dist = float(np.linalg.norm(d))
     if dist < 1e-6:

@@ -35,6 +35,7 @@ from typing import Literal, Optional, Sequence, Union
 import numpy as np
 
 from unimanip.errors import UniManipError
+from unimanip.perception.colour import srgb_to_lab
 from unimanip.perception.hierarchy import category_group
 from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
 
@@ -475,6 +476,9 @@ _DIRECTION_MIN_M = 0.02
 """Smallest offset along the axis that counts as left/right/front/behind, metres."""
 _SCORE_TIE = 0.75
 """A runner-up scoring at least this fraction of the best is a tie."""
+SIDE_AXES = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
+             "in_front_of": (-1.0, 0.0)}
+"""Unit direction (x, y) in F_b of each side of an object: +y the robot's left, +x away."""
 _BETWEEN_SPAN = (0.2, 0.8)
 """Where along the segment between two anchors "between" lies (their middle 60 %)."""
 _BETWEEN_OFF_M = 0.05
@@ -725,8 +729,7 @@ class _Resolver:
             # nearest, when it is clearly nearer than the next.
             # On a grid the neighbour is in line with it (within 25 degrees of the axis),
             # and the nearest of those in line.
-            axis = {"left_of": (0.0, 1.0), "right_of": (0.0, -1.0), "behind": (1.0, 0.0),
-                    "in_front_of": (-1.0, 0.0)}[sp.relation]
+            axis = SIDE_AXES[sp.relation]
             def aligned(t, a):
                 d = t.xy - a.xy
                 return float(np.dot(d, axis)) >= math.cos(math.radians(25)) * float(np.linalg.norm(d))
@@ -950,12 +953,8 @@ a few units under uneven light)."""
 
 
 def _lightness(rgb) -> float:
-    """CIE L* (0 black .. 100 white) of an sRGB colour, 0-255 channels (IEC 61966-2-1
-    linearisation, Rec. 709 luminance weights, CIE 1976 L*)."""
-    c = np.asarray(rgb, dtype=float) / 255.0
-    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    y = float(lin @ np.array([0.2126, 0.7152, 0.0722]))
-    return 116.0 * y ** (1 / 3) - 16.0 if y > 0.008856 else 903.3 * y
+    """CIE L* (0 black .. 100 white) of an sRGB colour, 0-255 channels."""
+    return float(srgb_to_lab(np.asarray(rgb, dtype=float))[0])
 
 
 def _join(parts) -> str:
@@ -994,9 +993,7 @@ def _relation_score(rel: str, t: Seen, a: Seen) -> float:
     d = t.xy - a.xy
     dist = float(np.linalg.norm(d))
     if rel in ("left_of", "right_of", "in_front_of", "behind"):
-        axis = {"left_of": (1, 1.0), "right_of": (1, -1.0),
-                "in_front_of": (0, -1.0), "behind": (0, 1.0)}[rel]
-        along = axis[1] * d[axis[0]]
+        along = float(np.dot(d, SIDE_AXES[rel]))
         if along < _DIRECTION_MIN_M or dist <= 0:
             return 0.0
         return float((along / dist) * math.exp(-dist / 0.3))

@@ -48,6 +48,7 @@ import numpy as np
 from unimanip.embodiment import Observation
 from unimanip.geometry import top_down
 from unimanip.memory.sosg import SOSG, Node, Part
+from unimanip.perception.colour import srgb_to_lab
 from unimanip.perception.geometry import fit_circle_xy, masked_points
 from unimanip.perception.types import ObjectGeometry, Proposal
 
@@ -207,16 +208,8 @@ deep) measured 2-18 between floor and rim, the toy ring of lh10 on its table 61.
 
 def _chroma_difference(rgb_a, rgb_b) -> float:
     """Distance of two sRGB colours (0-255) in the CIE a*b* plane (D65)."""
-    return float(np.linalg.norm((_lab(rgb_a) - _lab(rgb_b))[1:]))
-
-
-def _lab(rgb) -> np.ndarray:
-    c = np.asarray(rgb, dtype=float) / 255.0
-    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722],
-                    [0.0193, 0.1192, 0.9505]]) @ lin / np.array([0.9505, 1.0, 1.089])
-    f = np.where(xyz > 0.008856, np.cbrt(xyz), 7.787 * xyz + 16 / 116)
-    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+    a, b = srgb_to_lab(np.asarray([rgb_a, rgb_b], dtype=float))
+    return float(np.linalg.norm((a - b)[1:]))
 
 
 def pole_on_plate(points_m: np.ndarray, support_z_m: float,

@@ -19,12 +19,17 @@ import numpy as np
 
 from unimanip.agent.language.ir import (Action, Command, Correspondence, Destination,
                                         Quantifier, Ref, Step)
-from unimanip.agent.language.parser import STATE_WORDS
+from unimanip.agent.language.parser import STATE_WORDS, concrete_noun
 from unimanip.agent.ops import Expect, ExpectKind, Op
 from unimanip.memory.sosg import SOSG, Node, Role
 from unimanip.perception.grounding import seen_of
-from unimanip.tools.regions import REGIONS
-from unimanip.perception.lexicon import default_lexicon
+from unimanip.tools.regions import REGIONS, default_workspace, in_region, region_centre
+from unimanip.tools.skills.drawer import drawer_ops, handle_of
+from unimanip.tools.skills.insert import insert_ops
+from unimanip.tools.skills.ops import grasp_op, release_op, resolve_relation
+from unimanip.tools.skills.pour import pour_grasp_op, pour_ops
+from unimanip.tools.skills.press import press_ops
+from unimanip.perception.lexicon import default_lexicon, get_wordnet
 from unimanip.perception.query import (Ambiguous, Match, NotFound, QueryError, _singular,
                                        parse_query, resolve, select)
 
@@ -97,7 +102,6 @@ class _Compiler:
         items = self._select(phrase, ref, role)
         if state is not None:
             # "the open drawer": what perception saw of its handle's state.
-            from unimanip.tools.skills.drawer import handle_of
             items = [n for n in items if handle_of(n) is not None and
                      handle_of(n).state == state]
         if other:
@@ -429,7 +433,6 @@ class _Compiler:
                           f"gripper opens to {self.width * 100:.0f} cm", "impossible")
 
     def _grasp(self, n: Node, step: Step, pour: bool = False) -> None:
-        from unimanip.tools.skills.ops import grasp_op
 
         if self.held == n.id:
             return
@@ -438,11 +441,9 @@ class _Compiler:
         self.held = n.id
 
     def _pour_grasp(self, n: Node) -> Op:
-        from unimanip.tools.skills.pour import pour_grasp_op
         return pour_grasp_op(n, self.limits) if self.limits is not None else pour_grasp_op(n)
 
     def _place(self, n: Node, target: Node, dest: Destination, step: Step) -> None:
-        from unimanip.tools.skills.ops import release_op, resolve_relation
 
         self._grasp(n, step)
         rel = dest.relation
@@ -457,7 +458,6 @@ class _Compiler:
 
     def _not_there_yet(self, objects: list[Node], region: str) -> list[Node]:
         """Of a set going to a region, those not already in it (all, if all are)."""
-        from unimanip.tools.regions import in_region
 
         there = [n for n in objects if in_region(n.position_m[:2], region, self.workspace)]
         if there and len(there) < len(objects):
@@ -470,7 +470,6 @@ class _Compiler:
         region = dest.region or "center"
         if region.startswith("distinct:"):
             # "in different corners": one region each, the nearest one still free.
-            from unimanip.tools.regions import region_centre
             cells = CORNERS if region.endswith("corners") else SIDES
             if len(objects) > len(cells):
                 raise Refusal(f"{step.text!r}: {len(objects)} objects, {len(cells)} "
@@ -496,22 +495,18 @@ class _Compiler:
             self.held = None
 
     def _insert(self, n: Node, target: Node, step: Step) -> None:
-        from unimanip.tools.skills.insert import insert_ops
 
         self._grasp(n, step)
         self.ops += insert_ops(n, target)
         self.held = None
 
     def _pour(self, n: Node, target: Node, step: Step) -> None:
-        from unimanip.tools.skills.pour import pour_ops
 
         self._grasp(n, step, pour=True)
         self.ops += pour_ops(n, target, self.limits) if self.limits is not None else \
             pour_ops(n, target)
 
     def _operate(self, a: Action, n: Node, step: Step) -> None:
-        from unimanip.tools.skills.drawer import drawer_ops, handle_of
-        from unimanip.tools.skills.press import press_ops
 
         if self.held is not None:
             raise Refusal(f"{step.text!r}: the gripper still holds {self.held}")
@@ -578,7 +573,6 @@ class _Compiler:
         self._grasp(n, step)
         home = self._home(n)
         if home is not None:
-            from unimanip.tools.skills.ops import release_op, resolve_relation
             rel = resolve_relation("in", home)
             self.ops.append(release_op(n, home, rel, why=f"put {n.id} back {rel} {home.id}"))
             self.held = None
@@ -601,7 +595,6 @@ class _Compiler:
         return None
 
     def _stack(self, objects: list[Node], step: Step) -> None:
-        from unimanip.tools.skills.ops import release_op
 
         base: Optional[Node] = None
         if step.destination is not None and step.destination.relation == "at":
@@ -630,7 +623,6 @@ class _Compiler:
             below = n
 
     def _unstack(self, objects: list[Node], step: Step) -> None:
-        from unimanip.tools.skills.ops import release_op
 
         others = [m for m in self.nodes.values()]
         on_top = [n for n in objects if any(_rests_on(n, m) for m in others if m.id != n.id)]
@@ -679,22 +671,13 @@ def _names_a_kind(words: Sequence[str]) -> bool:
     """Whether the words before a noun make a kind of it ("sliding cabinet", "olive
     bowl" as a bowl for olives?) rather than a property: a gerund, or a concrete noun
     as WordNet's most frequent sense -- and not a colour word."""
-    from unimanip.perception.lexicon import get_wordnet
 
     wn = get_wordnet("noun")
-    for w in words:
-        if w.endswith("ing"):
-            continue
-        senses = wn.synsets(w) if wn is not None else []
-        if not senses or senses[0].lexname not in ("noun.artifact", "noun.food", "noun.plant",
-                                                   "noun.object", "noun.substance"):
-            return False
-    return True
+    return wn is not None and all(w.endswith("ing") or concrete_noun(w, wn) for w in words)
 
 
 def _fits_action(action: Action):
     """What "it" can be for an action: a drawer for open/close, a button for press."""
-    from unimanip.tools.skills.drawer import handle_of
 
     if action in (Action.OPEN, Action.CLOSE, Action.PULL):
         return lambda n: handle_of(n) is not None
@@ -771,7 +754,6 @@ def corner_by(xy: np.ndarray, order: str, workspace=None) -> str:
     """The table corner nearest to (``order="nearest"``) or farthest from a point,
     as a region name; the corners' centres come from the workspace the move_to tool
     places regions in (:func:`unimanip.tools.regions.region_centre`)."""
-    from unimanip.tools.regions import default_workspace, region_centre
 
     ws = workspace or default_workspace()
     dist = {c: float(np.linalg.norm(region_centre(c, ws) - np.asarray(xy)[:2])) for c in CORNERS}

@@ -809,7 +809,7 @@ COMPOUND_LEXNAMES = ("noun.artifact", "noun.food", "noun.plant", "noun.object", 
 sense) makes a compound ("pen holder"), not a property the camera cannot see."""
 
 
-def _concrete_noun(w: str, wn) -> bool:
+def concrete_noun(w: str, wn) -> bool:
     senses = wn.synsets(w)
     return bool(senses) and senses[0].lexname in COMPOUND_LEXNAMES
 
@@ -834,7 +834,7 @@ def _check_noun(noun: str, lex: Lexicon, text: str) -> None:
     if lex.resolve_noun(noun, use_embedder=False).matched and \
             lex.resolve_noun(noun, use_embedder=False).how != "head":
         return
-    if wn is not None and all(_concrete_noun(w, wn) for w in words[:-1]):
+    if wn is not None and all(concrete_noun(w, wn) for w in words[:-1]):
         # "pen holder", "paper plate": a noun-noun compound names a kind of thing.
         return
     # The longest known tail; what is before it is not understood.
