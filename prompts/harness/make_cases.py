@@ -2688,15 +2688,19 @@ def language_families(C: Cases) -> None:
     C.refuse(NS, E, "and then")
 
 
-def main() -> int:
-    cases = build()
-    with OUT.open("w", encoding="utf-8") as f:
+def write(cases: "Cases", out: Path) -> None:
+    """One JSON line per case into ``out``, and the count per family on stdout."""
+    with out.open("w", encoding="utf-8") as f:
         for row in cases.rows:
             f.write(json.dumps(row, separators=(",", ":")) + "\n")
     by_family = Counter(r["family"] for r in cases.rows)
-    print(f"wrote {len(cases.rows)} cases to {OUT}")
+    print(f"wrote {len(cases.rows)} cases to {out}")
     for fam, n in sorted(by_family.items()):
-        print(f"  {fam:18s} {n}")
+        print(f"  {fam:20s} {n}")
+
+
+def main() -> int:
+    write(build(), OUT)
     return 0
 
 

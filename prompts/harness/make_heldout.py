@@ -17,10 +17,8 @@ here is also a command of the main split (checked when the file is written).
 from __future__ import annotations
 
 import importlib.util
-import json
 import math
 import sys
-from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -717,13 +715,7 @@ def main() -> int:
     clash = [r["command"] for r in cases.rows if r["command"] in MAIN_COMMANDS]
     if clash:
         raise SystemExit(f"held-out commands also in the main split: {clash}")
-    with OUT.open("w", encoding="utf-8") as f:
-        for row in cases.rows:
-            f.write(json.dumps(row, separators=(",", ":")) + "\n")
-    by_family = Counter(r["family"] for r in cases.rows)
-    print(f"wrote {len(cases.rows)} cases to {OUT}")
-    for fam, n in sorted(by_family.items()):
-        print(f"  {fam:20s} {n}")
+    mc.write(cases, OUT)
     return 0
 
 
