@@ -705,10 +705,11 @@ def merge_pick_and_place(steps: Sequence[Step]) -> list[Step]:
 
 
 SAME_COLOUR_HUE_DEG = 25.0
-"""Largest hue difference among objects a colour word picks out together. Two colours a
-person names apart are at least about 30 degrees of hue apart (the XKCD colour survey's
-cyan and blue centres: about 185 and 220 degrees; red, orange and yellow 0, 30, 55); one
-colour under one light varies by well under 20 (shading keeps the hue)."""
+"""Largest hue difference among objects a colour word picks out together. Colours people
+name apart lie further apart than this: the XKCD survey swatches of the perception
+palette (``perception/colour.py``) put red, orange and yellow at 0, 27 and 60 degrees
+(HSV hue) and blue at 223, and CSS/X11 cyan (#00FFFF) is at 180. Shading changes a
+surface's lightness, not its hue, so one colour under one light stays well inside."""
 CHROMA_MIN = 0.15
 """Below this saturation (HSV) a colour has no meaningful hue (greys, whites, blacks)."""
 
