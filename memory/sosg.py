@@ -222,11 +222,17 @@ class Semantic(_ArrayEq):
     context: str = ""
     """Natural-language context tau_i used to ground and re-find it
     (``"the orange on the left"``)."""
+    candidates: tuple[tuple[str, float], ...] = ()
+    """What else the entity could be: ``(category, likelihood)`` pairs, best first (the
+    first is ``category``), that the detector's evidence did not tell apart (a red 5 cm
+    sphere: apple, tomato); empty when the label stands alone. Grounding a phrase that
+    names one of them answers "ambiguous" rather than trusting the label's tie order."""
 
     def __post_init__(self) -> None:
         self.category = normalise_category(self.category)
         self.role = _as_role(self.role)
         self.context = str(self.context)
+        self.candidates = tuple((normalise_category(str(c)), float(v)) for c, v in self.candidates)
 
 
 @dataclass(eq=False)
@@ -1024,12 +1030,18 @@ def _record_to_dict(r: ObservationRecord) -> dict:
             "source": r.source, "confidence": r.confidence, "present": r.present}
 
 
+def _semantic_to_dict(sem: Semantic) -> dict:
+    out = {"category": sem.category, "role": sem.role.value, "context": sem.context}
+    if sem.candidates:   # only when the label is in doubt: most nodes' JSON stays as it was
+        out["candidates"] = [list(c) for c in sem.candidates]
+    return out
+
+
 def _node_to_dict(n: Node) -> dict:
     k, ph = n.kinematic, n.physical
     return {
         "id": n.id,
-        "semantic": {"category": n.semantic.category, "role": n.semantic.role.value,
-                     "context": n.semantic.context},
+        "semantic": _semantic_to_dict(n.semantic),
         "kinematic": {"pose": _arr(k.pose), "extents_m": _arr(k.extents_m),
                       "aperture_m": k.aperture_m, "articulated": k.articulated,
                       "grasp_T": _arr(k.grasp_T)},

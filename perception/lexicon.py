@@ -61,6 +61,24 @@ FOOTPRINT_RECTANGULAR_MIN = 0.93
 FOOTPRINT_MISMATCH = 0.35
 """Factor for an outline clearly of the other class."""
 
+ACCENT_WHERE = ("top", "end", "side", "spread")
+"""Where on an object a minority surface colour sits (as
+:mod:`unimanip.perception.surface_cues` reports it): the upper quarter, an end of the
+long axis, dotted all over, or elsewhere on its side."""
+ACCENT_MIN_SHARE = 0.02
+"""A minority surface colour covering at least this share of an object's pixels is
+evidence about what it is (a tomato's calyx 10-15 % seen from above); smaller patches
+(a stalk, a few stray edge pixels) are not counted against a category."""
+ACCENT_UNEXPLAINED = 0.5
+"""Factor for a category that never shows a surface colour the object clearly has (an
+apple with a green cap): set by hand on the lexicon's scale of evidence, a little
+stronger than a colour the category only sometimes has (0.6) and below
+:data:`unimanip.perception.candidates.AMBIGUITY_RATIO`, so that one such cue separates
+two look-alikes; not tuned on any scene."""
+ACCENT_MISSING = 0.5
+"""Factor for a category whose ``required`` accent is not seen at all (a strawberry
+without its achenes): the same scale."""
+
 MATERIALS = ("organic", "plastic", "ceramic", "wood", "wicker", "metal", "glass", "paper")
 """Material names a category may give."""
 
@@ -87,6 +105,29 @@ class LexiconError(ConfigError):
 
 
 # --------------------------------------------------------------------------- values
+
+
+@dataclass(frozen=True)
+class Accent:
+    """A minority surface colour a category shows: a calyx, a stalk, seeds, a blush."""
+
+    colours: tuple[str, ...]
+    """Colour names it may be seen as."""
+    where: tuple[str, ...]
+    """Where on the object (:data:`ACCENT_WHERE`)."""
+    share: tuple[float, float]
+    """[min, max] share of the object's pixels it covers when present."""
+    required: bool = False
+    """True when every such thing shows it (a strawberry's achenes); False when it may
+    be missing (a tomato sold without its calyx)."""
+
+    def explains(self, colour: str, where: str, share: float) -> bool:
+        """Whether a patch of ``colour`` at ``where`` covering ``share`` of the pixels
+        may be this accent (a patch whose place is unknown may be anywhere; a bigger one
+        than the accent ever is is something else: a 13 % green cap is no apple's
+        stalk)."""
+        return (colour in self.colours and (where in self.where or where == "unknown")
+                and share <= self.share[1])
 
 
 @dataclass(frozen=True)
@@ -139,6 +180,13 @@ class Category:
     """Further short phrases embedded with the description (its kind, its use)."""
     footprint: Optional[str] = None
     """``round`` or ``rectangular`` outline seen from above, None when either is usual."""
+    source: str = ""
+    """Where the size ranges come from (a grade standard, product sizes, or "set by
+    hand" with why); empty when the lexicon file gives none."""
+    accents: Optional[tuple[Accent, ...]] = None
+    """The minority surface colours it shows (a calyx, a stalk, seeds); ``()`` for a
+    plain surface; None when the lexicon says nothing (then surface detail is no
+    evidence about it either way)."""
 
     @property
     def role(self) -> str:
@@ -341,14 +389,28 @@ class Lexicon:
         return self.colour_aliases.get(w)
 
     def colour_similarity(self, a: Optional[str], b: Optional[str]) -> float:
-        """How easily colour ``a`` is taken for ``b``: 1 if equal, a listed neighbour's
-        value, else the default (0 if either is unknown)."""
+        """How easily colour ``a`` is taken for ``b``, in [0, 1]: 1 if they name the same
+        colour, a value the lexicon lists, else for near names (similarity at least
+        ``NEAR_COLOUR_SIMILARITY``) the colour namer's similarity of the two names
+        (:func:`unimanip.perception.colour.name_similarity`, derived from the XKCD
+        survey), for names that are not near at most the default (a different colour:
+        no evidence of confusion, as the listed table had it); 0 if either is no colour
+        word. Symmetric."""
         a, b = self.normalise_colour(a), self.normalise_colour(b)
         if a is None or b is None:
             return 0.0
         if a == b:
             return 1.0
-        return self._colour_sim.get((a, b), self._colour_default)
+        if (a, b) in self._colour_sim:
+            return self._colour_sim[(a, b)]
+        from unimanip.perception.colour import FOCAL, NEAR_COLOUR_SIMILARITY, name_similarity
+
+        if a in FOCAL and b in FOCAL:
+            sim = name_similarity(a, b)
+            # Below the near threshold the survey's geometry says "another colour"; the
+            # graded tail (0.1-0.45) would otherwise lift unrelated categories' priors.
+            return sim if sim >= NEAR_COLOUR_SIMILARITY else min(sim, self._colour_default)
+        return self._colour_default
 
     def shape_similarity(self, a: str, b: str) -> float:
         """How easily shape class ``a`` is taken for ``b`` from one depth view."""
@@ -364,6 +426,7 @@ class Lexicon:
         extents_m: Optional[Sequence[float]] = None,
         colour: Optional[str] = None,
         footprint_fill: Optional[float] = None,
+        surface: Any = None,
     ) -> float:
         """How well an observed object fits ``category``'s priors, in [0, 1].
 
@@ -381,7 +444,12 @@ class Lexicon:
         ``footprint`` and ``footprint_fill`` (convex-hull area over box area, from a view
         that saw the object whole) is given: 1 for the declared class, falling linearly
         to :data:`FOOTPRINT_MISMATCH` between :data:`FOOTPRINT_ROUND_MAX` and
-        :data:`FOOTPRINT_RECTANGULAR_MIN`.
+        :data:`FOOTPRINT_RECTANGULAR_MIN`, times a surface-detail factor when the
+        category declares ``accents`` and ``surface`` (a
+        :class:`~unimanip.perception.surface_cues.SurfaceCues`: the object's minority
+        surface colours, their shares and places) is given: :data:`ACCENT_UNEXPLAINED`
+        when a patch of at least :data:`ACCENT_MIN_SHARE` is none of its accents,
+        :data:`ACCENT_MISSING` when a required accent is not seen, else 1.
         """
         cat = self.get(category)
         return float(
@@ -389,6 +457,7 @@ class Lexicon:
             * self._size_factor(cat, extents_m)
             * self._colour_factor(cat, colour)
             * self._footprint_factor(cat, footprint_fill)
+            * self._accent_factor(cat, surface)
         )
 
     def rank_categories(
@@ -397,11 +466,30 @@ class Lexicon:
         extents_m: Optional[Sequence[float]] = None,
         colour: Optional[str] = None,
         footprint_fill: Optional[float] = None,
+        surface: Any = None,
     ) -> list[tuple[str, float]]:
         """Every category with its :meth:`category_likelihood`, best first."""
-        scores = [(name, self.category_likelihood(name, shape, extents_m, colour, footprint_fill))
+        scores = [(name, self.category_likelihood(name, shape, extents_m, colour, footprint_fill,
+                                                  surface))
                   for name in self._categories]
         return sorted(scores, key=lambda s: -s[1])
+
+    @staticmethod
+    def _accent_factor(cat: Category, surface: Any) -> float:
+        if cat.accents is None or surface is None:
+            return 1.0
+        patches = [(p.name, p.where, float(p.share)) for p in getattr(surface, "secondary", ())]
+        factor = 1.0
+        for name, where, share in patches:
+            if share < ACCENT_MIN_SHARE:
+                continue
+            if not any(a.explains(name, where, share) for a in cat.accents):
+                factor = min(factor, ACCENT_UNEXPLAINED)
+        for a in cat.accents:
+            if a.required and not any(a.explains(n, w, s) and s >= a.share[0]
+                                      for n, w, s in patches):
+                factor *= ACCENT_MISSING
+        return factor
 
     def _shape_factor(self, cat: Category, shape: Optional[str]) -> float:
         if shape is None:
@@ -937,7 +1025,8 @@ def _singulars(n: str) -> list[str]:
 # --------------------------------------------------------------------------- parsing
 
 _CATEGORY_FIELDS = {"roles", "shapes", "size_m", "colours", "other_colours", "material",
-                    "synonyms", "plurals", "description", "context", "footprint"}
+                    "synonyms", "plurals", "description", "context", "footprint",
+                    "source", "accents"}
 _REQUIRED = ("roles", "shapes", "size_m", "colours", "material", "description")
 _EMBEDDING_FIELDS = {f for f in EmbeddingSettings.__dataclass_fields__}
 
@@ -1109,12 +1198,56 @@ def _parse_category(name: str, raw: Any, shapes: Sequence[str], colours: Sequenc
     if footprint is not None and footprint not in FOOTPRINTS:
         problems.append(f"{where}.footprint: expected one of {', '.join(FOOTPRINTS)}, "
                         f"got {footprint!r}")
+    accents = _accents(raw.get("accents"), f"{where}.accents", colours, problems) \
+        if "accents" in raw else None
+    source = raw.get("source", "")
+    if not isinstance(source, str):
+        problems.append(f"{where}.source: expected a sentence naming where the sizes come "
+                        f"from, got {source!r}")
     if len(problems) > n0:
         return None
     return Category(name=name, roles=roles, shapes=cat_shapes, size=prior, colours=typical,
                     any_colour=any_colour, other_colours=other, other_any=other_any,
                     material=str(material), synonyms=synonyms, plurals=plurals,
-                    description=desc.strip(), context=context, footprint=footprint)
+                    description=desc.strip(), context=context, footprint=footprint,
+                    source=" ".join(source.split()), accents=accents)
+
+
+def _accents(raw: Any, where: str, colours: Sequence[str],
+             problems: list[str]) -> tuple[Accent, ...]:
+    """``accents:`` of a category: a list of {colours, where, share, required}."""
+    if raw is None:
+        raw = []
+    if not isinstance(raw, list):
+        problems.append(f"{where}: expected a list of {{colours, where, share}} mappings")
+        return ()
+    out = []
+    for i, item in enumerate(raw):
+        w = f"{where}[{i}]"
+        if not isinstance(item, dict) or set(item) - {"colours", "where", "share", "required"}:
+            problems.append(f"{w}: expected a mapping with colours, where, share "
+                            f"(and optional required), got {item!r}")
+            continue
+        cs = _str_list(item.get("colours"), f"{w}.colours", problems, allow_empty=False)
+        for c in cs:
+            if c not in colours:
+                problems.append(f"{w}.colours: unknown colour {c!r}")
+        ws = _str_list(item.get("where"), f"{w}.where", problems, allow_empty=False)
+        for x in ws:
+            if x not in ACCENT_WHERE:
+                problems.append(f"{w}.where: {x!r} is not one of {', '.join(ACCENT_WHERE)}")
+        s = item.get("share")
+        if (not isinstance(s, list) or len(s) != 2 or not all(isinstance(v, (int, float))
+                                                              for v in s)
+                or not 0 <= s[0] <= s[1] <= 1):
+            problems.append(f"{w}.share: expected [min, max] in 0..1, got {s!r}")
+            continue
+        req = item.get("required", False)
+        if not isinstance(req, bool):
+            problems.append(f"{w}.required: expected true or false, got {req!r}")
+            continue
+        out.append(Accent(cs, ws, (float(s[0]), float(s[1])), req))
+    return tuple(out)
 
 
 def _parse_embedding(raw: Any, problems: list[str]) -> EmbeddingSettings:

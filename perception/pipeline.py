@@ -10,7 +10,8 @@ The paper's hierarchical open-vocabulary pipeline (section IV-A.2):
    centroid, extents, principal axes, a top-down grasp pose and its aperture
    (:mod:`unimanip.perception.geometry`);
 4. *SOSG*: the estimate is inserted, or updates the node of the same category nearby
-   (episodic history kept).
+   (episodic history kept); the categories the detector could not tell apart travel
+   with it (:mod:`unimanip.perception.candidates`).
 
 Several frames (the scan views) fold into one graph. An object cut by an image border
 is still inserted, but it does not overwrite a node an earlier, uncut view estimated.
@@ -32,10 +33,11 @@ import numpy as np
 from unimanip.embodiment import Observation
 from unimanip.errors import ConfigError
 from unimanip.memory.sosg import SOSG, Node, Physical, Role
+from unimanip.perception import candidates as label_candidates
 from unimanip.perception.geometry import masked_points, object_geometry
 from unimanip.perception.parts import attach_parts, bar_like
 from unimanip.perception.rings import fold_rings_and_poles
-from unimanip.perception.types import Detector, ObjectGeometry, Proposal
+from unimanip.perception.types import Detector, LabelCandidates, ObjectGeometry, Proposal
 
 log = logging.getLogger(__name__)
 
@@ -188,6 +190,7 @@ class Perception:
         # (a larger footprint),
         # and never a whole one.
         radius = None
+        inherited = None   # what an undecided earlier view of it left open
         if truncated:
             host = _host(sosg, geom, prop.attributes.get("colour"))
             if host is not None:
@@ -206,6 +209,21 @@ class Perception:
                 # Recognised by its parts (a cabinet by its drawer handle): it stays what
                 # it is, whatever the next look at it alone suggests.
                 label = twin.category
+            now = prop.attributes.get("candidates")
+            if (twin.category != label and not twin_cut and isinstance(now, LabelCandidates)
+                    and twin.category in now.categories):
+                # The same object again, and this view could not tell its label from a
+                # look-alike's either (a tie broken the other way): it stays what it was.
+                label = twin.category
+            before = label_candidates.of_node(twin)
+            if (twin.category != label and not twin_cut and before is not None
+                    and label in before.categories):
+                # An earlier view left this label open and this one decides it (it saw
+                # the strawberry's seeds): the undecided node gives way to the decided one.
+                log.debug("%s (undecided: %s) is a %s", twin.id, before.text(), label)
+                sosg.remove_node(twin.id)
+                inherited, twin = before, None
+        if twin is not None:
             if twin.category != label:
                 if twin_cut:
                     log.debug("%s (seen cut off) replaced by a better view of a %s", twin.id, prop.label)
@@ -224,6 +242,16 @@ class Perception:
             role=role, context=context, aperture_m=geom.aperture_m, grasp_T=geom.grasp_T,
             physical=physical, ground_truth=bool(attrs.get("ground_truth", False)),
             radius_m=radius)
+        # What else the object could be: a label the scores did not give (kept by its
+        # parts) stands alone; otherwise what every view of it left open (one view that
+        # saw a strawberry's seeds is not undone by the next that missed them).
+        cands = attrs.get("candidates")
+        if not (isinstance(cands, LabelCandidates) and label in cands.categories):
+            cands = None
+        else:
+            cands = label_candidates.merge(inherited if created else label_candidates.of_node(node),
+                                           cands, label)
+        label_candidates.attach(node, cands)
         if not truncated:
             _drop_pieces_inside(sosg, node)
         return node.id, created

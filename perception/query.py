@@ -35,6 +35,7 @@ from typing import Literal, Optional, Sequence, Union
 import numpy as np
 
 from unimanip.errors import UniManipError
+from unimanip.perception.candidates import AMBIGUITY_RATIO
 from unimanip.perception.colour import srgb_to_lab
 from unimanip.perception.hierarchy import category_group
 from unimanip.perception.lexicon import Lexicon, NounMatch, default_lexicon
@@ -147,11 +148,32 @@ class Seen:
     """(3,) full sizes: longest horizontal, narrow horizontal, height, metres."""
     rgb: Optional[np.ndarray] = None
     """(3,) mean colour seen, 0-255 (for "lightest" / "darkest"), or None."""
+    candidates: tuple[str, ...] = ()
+    """The categories the detector could not tell it apart from, its own label among
+    them (``("apple", "tomato", "strawberry")``); empty when the label stands alone."""
+    candidate_scores: tuple[float, ...] = ()
+    """The detector's likelihood of each of ``candidates`` (same order), or empty when
+    it gave none (then they count as equal)."""
 
     def __post_init__(self) -> None:
+        self.candidates = tuple(self.candidates)
+        self.candidate_scores = tuple(float(s) for s in self.candidate_scores)
         self.position_m = np.asarray(self.position_m, dtype=float).reshape(3)
         self.extents_m = np.asarray(self.extents_m, dtype=float).reshape(3)
         self.category_confidence = float(self.category_confidence)
+
+    @property
+    def unsure(self) -> bool:
+        """True when the detector left more than one category open."""
+        return len(self.candidates) > 1
+
+    def likelihood(self, category: str) -> float:
+        """The detector's likelihood that it is ``category``: its candidate score, 1 for
+        its label when no scores were given, 0 for a category it was not left open."""
+        if category in self.candidates:
+            i = self.candidates.index(category)
+            return self.candidate_scores[i] if i < len(self.candidate_scores) else 1.0
+        return 1.0 if category == self.category else 0.0
 
     @property
     def xy(self) -> np.ndarray:
@@ -558,6 +580,7 @@ class _Pool:
     notes: list[str]
     adj: str = ""       # "big yellow"
     qual: str = ""      # "next to the banana"
+    unsure: frozenset = frozenset()   # ids of items that only may be of the category
 
     def score(self, c: Seen) -> float:
         return self.scores[id(c)]
@@ -625,7 +648,8 @@ class _Resolver:
             if group is not None:
                 # "fruit", "containers": every category under the word, not the one the
                 # embedder likes best ("the red fruit" must see the strawberry too).
-                items = [c for c in others if c.category in group]
+                items = [c for c in others if c.category in group
+                         or any(k in group for k in c.candidates)]
                 if not items:
                     return NotFound(cands, f"no {q.noun} (that is: {', '.join(sorted(group))}) "
                                            f"among: {_seen_list(cands)}")
@@ -646,6 +670,14 @@ class _Resolver:
             # A seen label that is a form of the category ("block" for cube) is it too.
             items = [c for c in others if c.category == cat or (seen_cat is None and
                      self.lex.resolve_noun(c.category, use_embedder=False).category == cat)]
+            # Where the detector could not tell the category from a look-alike, every
+            # object that may be one is a candidate (a node labelled apple that may be
+            # the tomato too); one it is sure of wins over them (below, after the colour
+            # filter), and picking one of several such is ambiguous (see _match), never
+            # the label's tie order.
+            maybe = [c for c in others if c not in items and cat in c.candidates]
+            items = items + maybe
+            unsure = frozenset(id(c) for c in items if c.unsure or c in maybe)
             read = f"'{q.noun}' read as {cat}" if m.how == "embedding" else ""
             if not items:
                 also = ""
@@ -658,28 +690,52 @@ class _Resolver:
             label = cat
         else:
             items, conf, label = list(others), 1.0, "object"
+            unsure = frozenset()
             if not items:
                 return NotFound(cands, f"nothing seen{' else' if excluded else ''}: "
                                        f"{_seen_list(cands)}")
         scores = {id(c): c.category_confidence * conf for c in items}
-        # A clearly better label beats a doubtful one of the same category.
+        # A clearly better label beats a doubtful one of the same category (not among
+        # objects that only may be of it: their confidences are all doubtful).
         best = max(c.category_confidence for c in items)
-        items = [c for c in items if c.category_confidence >= 0.5 * best]
-        return self._colour(q, items, scores, label, conf, notes, cands)
+        if not unsure:
+            items = [c for c in items if c.category_confidence >= 0.5 * best]
+        pool = self._colour(q, items, scores, label, conf, notes, cands)
+        if not isinstance(pool, _Pool) or not unsure:
+            return pool
+        sure = [c for c in pool.items if id(c) not in unsure]
+        if sure:
+            return pool.but(items=sure)
+        # Which of them is the one asked for is decided by the same ratio that decided
+        # what each could be: a yellow carambola that may be a (yellow) tomato at 0.6
+        # is not as likely the tomato as a red sphere with a calyx at 1.0.
+        lik = {id(c): c.likelihood(label) for c in pool.items}
+        top = max(lik.values())
+        kept = [c for c in pool.items if lik[id(c)] >= AMBIGUITY_RATIO * top]
+        return pool.but(items=kept, unsure=unsure)
 
     def _colour(self, q: Query, items: list[Seen], scores: dict[int, float], label: str,
                 conf: float, notes: list[str], cands: list[Seen]) -> Union[_Pool, Resolution]:
-        """The pool of ``items`` that fit the query's colour (exact, else close)."""
+        """The pool of ``items`` that fit the query's colour: the exact colour, else the
+        nearest near name (similarity at least ``NEAR_COLOUR_SIMILARITY``: "magenta" takes
+        a pink object when no magenta one is seen, before a purple one). Objects equally
+        near all stay, so that a single reference is asked about, not guessed."""
         if q.colour is not None:
+            from unimanip.perception.colour import NEAR_COLOUR_SIMILARITY
+
             sims = {id(c): self.lex.colour_similarity(q.colour, c.colour) for c in items}
             exact = [c for c in items if sims[id(c)] >= 1.0]
-            near = [c for c in items if 0.45 <= sims[id(c)] < 1.0]
+            near = [c for c in items if NEAR_COLOUR_SIMILARITY <= sims[id(c)] < 1.0]
             if exact:
                 items = exact
             elif near:
-                items = near
+                best = max(sims[id(c)] for c in near)
+                items = [c for c in near if sims[id(c)] >= best - 1e-9]
+                farther = [c for c in near if sims[id(c)] < best - 1e-9]
+                also = ", ".join(f"{c.id} ({c.colour})" for c in farther)
                 notes.append(f"no {q.colour} {label}; closest colour: "
-                             + ", ".join(f"{c.id} ({c.colour})" for c in near))
+                             + ", ".join(f"{c.id} ({c.colour})" for c in items)
+                             + (f" (also near: {also})" if farther else ""))
             else:
                 have = ", ".join(f"{c.id} ({c.colour or 'colour unknown'})" for c in items)
                 return NotFound(cands, f"no {q.colour} {label}; {_plural(label)} seen: {have}")
@@ -935,12 +991,29 @@ class _Resolver:
                 reason = next(n for n in pool.notes if "biggest" in n or "smallest" in n)
             else:
                 reason = f"the only {pool.label}"
+            if id(c) in pool.unsure:
+                reason = (f"the only object that may be the {pool.label} (the detector "
+                          f"could not tell {' from '.join(c.candidates)})")
             return self._match(c, pool, reason)
         tied = _left_to_right(items)
+        if pool.unsure:
+            return self._could_be(pool)
         return Ambiguous(tied, f"{pool.count(len(tied))}: "
                                + _join(c.where() for c in tied) + f"; {_hint(tied, self.lex)}")
 
-    def _match(self, c: Seen, pool: _Pool, reason: str) -> Match:
+    def _could_be(self, pool: _Pool) -> Ambiguous:
+        """Several objects may be the pool's category and the detector cannot say which."""
+        tied = _left_to_right(pool.items)
+        what = _join(f"{c.where()} ({' or '.join(c.candidates or (c.category,))})"
+                     for c in tied)
+        return Ambiguous(tied, f"{len(tied)} objects could be the {pool.label}: {what}; "
+                               "they look alike to the detector: point out which one")
+
+    def _match(self, c: Seen, pool: _Pool, reason: str) -> Resolution:
+        if id(c) in pool.unsure and len(pool.items) > 1:
+            # Picked by position or size among objects that each only may be the one
+            # asked for: the pick is a guess.
+            return self._could_be(pool)
         notes = [n for n in pool.notes if not n.startswith(("the biggest", "the smallest"))]
         text = reason + (f" ({'; '.join(notes)})" if notes else "")
         return Match(seen=c, score=round(float(min(1.0, pool.score(c))), 4), reason=text)

@@ -1,18 +1,24 @@
-"""Rings and the poles they thread onto: two categories told by their structure.
+"""Rings, frames and the poles rings thread onto: categories told by their structure.
 
-From above, a toy ring lying flat looks like a button cap or a small bowl, and a board
-with a pole standing on it like a plate (its pole, alone, like a button). The classic
-detector scores colour, shape class and size against the lexicon's priors
+From above, a toy ring lying flat looks like a button cap or a small bowl, a frame (a
+flat square outline: VIMA-Bench's "frame" and "square") like a plate or a tray, and a
+board with a pole standing on it like a plate (its pole, alone, like a button). The
+classic detector scores colour, shape class and size against the lexicon's priors
 (:mod:`unimanip.perception.lexicon`), which cannot tell these apart. What tells them
 apart is seen in the points, and this module, run by the pipeline after each perception
 update (before the parts of fixtures are attached), checks it:
 
-- **ring**: a proposal seen whole whose raised points (the upper half of its height)
-  form a closed band around an open middle (:func:`ring_hole`): the inner edge of the
-  band at least :data:`RING_MIN_HOLE_RATIO` of the way out, the band all round, and in
-  the middle only what the ring rests on, or nothing of the cluster (a pole through the
-  hole is another cluster). It is labelled ``ring`` when the ring's size and colour
-  priors fit (the hole stands for the shape class).
+- **ring** and **frame**: a proposal seen whole whose raised points (the upper half of
+  its height) form a closed band around an open middle (:func:`ring_hole`): the inner
+  edge of the band at least :data:`RING_MIN_HOLE_RATIO` of the way out, the band all
+  round, and in the middle only what it rests on, or nothing of the cluster (a pole
+  through the hole is another cluster). What the middle shows must be that surface:
+  the same plane as what the view sees just outside the object
+  (:data:`HOLE_ON_SUPPORT_M`). A bowl's floor is the bowl's own surface, joined to its
+  wall and higher than the table by its floor (and foot); it is never a hole, whatever
+  its colour or size. It is labelled ``ring`` or ``frame``, whichever's size and colour
+  priors fit it better, when that fit reaches :data:`RING_MIN_FIT` (the hole stands
+  for the shape class).
 - **peg board**: a flat plate with a thin tall pole standing on it, seen either as one
   cluster (:func:`pole_on_plate`: most points at the plate's height, a small column
   rising well above it) or as two nodes (a thin tall node standing on a flat node's
@@ -23,11 +29,11 @@ update (before the parts of fixtures are attached), checks it:
   fingers: a cut pole's top may be out of view); the pole's own node leaves the
   graph, and so do the pieces of it seen apart later (above a ring threaded on it).
 - Once seen, they stay: a later view of the board without its pole in its cluster,
-  or of the ring that misses its hole (a stray pixel in it), centred on the known one
-  and of its size and colour, is that board or that ring.
+  or of the ring (or frame) that misses its hole (a stray pixel in it), centred on the
+  known one and of its size and colour, is that board or that ring.
 - Without these cues a classic proposal gets the category it would have had without
-  ``ring`` and ``peg board`` in the lexicon (the best of the others, with the
-  detector's score; undone when that is below tau_d), so the two categories change
+  ``ring``, ``frame`` and ``peg board`` in the lexicon (the best of the others, with
+  the detector's score; undone when that is below tau_d), so these categories change
   nothing elsewhere.
 
 Other backends' labels are kept (a learned detector sees a ring as a ring); the pole
@@ -48,7 +54,6 @@ import numpy as np
 from unimanip.embodiment import Observation
 from unimanip.geometry import top_down
 from unimanip.memory.sosg import SOSG, Node, Part
-from unimanip.perception.colour import srgb_to_lab
 from unimanip.perception.geometry import fit_circle_xy, masked_points
 from unimanip.perception.types import ObjectGeometry, Proposal
 
@@ -58,8 +63,14 @@ RING = "ring"
 PEG_BOARD = "peg board"
 POLE = "pole"
 """Name of a peg board's part where rings are threaded on."""
-STRUCTURAL = (RING, PEG_BOARD)
+FRAME = "frame"
+"""A flat outline (bars around an open middle): structurally a large ring."""
+STRUCTURAL = (RING, PEG_BOARD, FRAME)
 """Categories this module grants or withholds from their structure."""
+SURROUND_PX = 8
+"""The surface around an object is what the view saw within this many pixels of its
+mask's box, the mask left out (1.2 cm at 320 x 240 and 0.45 m; the support plane
+around a ring or a bowl, and little of its neighbours)."""
 
 RING_RAISED_SHARE = 0.5
 """Points higher than this share of an object's height above its support are its
@@ -138,9 +149,10 @@ class PoleSeen:
 
 
 def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
-              around_m: Optional[np.ndarray] = None, points_rgb: Optional[np.ndarray] = None,
-              around_rgb: Optional[np.ndarray] = None) -> Optional[RingHole]:
-    """The hole of a ring lying flat, from its cluster's F_b points (N, 3), or None.
+              around_m: Optional[np.ndarray] = None,
+              surround_m: Optional[np.ndarray] = None) -> Optional[RingHole]:
+    """The hole of a ring lying flat (or of any closed band around an open middle: a
+    frame), from its cluster's F_b points (N, 3), or None.
 
     Raised points (above :data:`RING_RAISED_SHARE` of the height between ``support_z_m``
     and ``top_z_m``) must form a closed band (:data:`RING_MIN_SECTORS` of 16 sectors)
@@ -149,10 +161,15 @@ def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
     (:data:`RING_MIN_OPEN_SHARE`). ``around_m`` (M, 3), the F_b points of everything the
     view saw there (other clusters too), must show the support through the middle
     (:data:`RING_MIN_SEE_THROUGH` of them low): a pole through a ring leaves a gap that
-    does, the cap of a button in its housing does not. With the colours (``points_rgb``
-    (N, 3) of the cluster, ``around_rgb`` (M, 3) of ``around_m``), the low middle must
-    not be the object's own colour: a shallow bowl's thin floor is as low as the table
-    seen through a ring, but it is the bowl's colour (:data:`FLOOR_SAME_COLOUR_DE`).""" 
+    does, the cap of a button in its housing does not.
+
+    ``surround_m`` (K, 3), what the view saw just outside the object (its mask's box
+    grown by a margin, the mask left out), settles what the low middle is. A hole
+    shows the surface the ring rests on: the middle's low points lie in the plane of
+    that surface seen around the ring (within :data:`HOLE_ON_SUPPORT_M`). A bowl's
+    floor is the bowl's own surface, joined to its wall and higher than the table by
+    its floor (and foot): a shallow bowl's floor is as low as the object's lowest
+    visible point, and passes the tests above, but not this one."""
     pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     height = float(top_z_m - support_z_m)
@@ -175,41 +192,54 @@ def ring_hole(points_m: np.ndarray, support_z_m: float, top_z_m: float,
     high = int((inside[:, 2] >= low_z).sum())
     if high > max(RING_MAX_STRAY_POINTS, (1.0 - RING_MIN_OPEN_SHARE) * len(inside)):
         return None
+    middle = inside[inside[:, 2] < low_z]
     if around_m is not None:
         a = np.asarray(around_m, dtype=float).reshape(-1, 3)
-        ok = np.all(np.isfinite(a), axis=1)
-        a = a[ok]
-        near = np.linalg.norm(a[:, :2] - centre, axis=1) < 0.8 * r_in
-        a_in = a[near]
+        a = a[np.all(np.isfinite(a), axis=1)]
+        a_in = a[np.linalg.norm(a[:, :2] - centre, axis=1) < 0.8 * r_in]
         if len(a_in) and float((a_in[:, 2] < low_z).mean()) < RING_MIN_SEE_THROUGH:
             return None
-        if around_rgb is not None and points_rgb is not None and len(a_in):
-            rgb = np.asarray(around_rgb, dtype=float).reshape(-1, 3)[ok][near]
-            floor = rgb[a_in[:, 2] < low_z]
-            own = np.asarray(points_rgb, dtype=float).reshape(-1, 3)
-            own = own[np.all(np.isfinite(np.asarray(points_m, dtype=float).reshape(-1, 3)), axis=1)]
-            band = own[pts[:, 2] > support_z_m + RING_RAISED_SHARE * height] if len(own) == len(pts) \
-                else own
-            if len(floor) >= RING_MIN_POINTS and len(band):
-                de = _chroma_difference(np.median(floor, axis=0), np.median(band, axis=0))
-                log.debug("ring_hole: middle %d points, chroma difference %.1f", len(floor), de)
-                if de < FLOOR_SAME_COLOUR_DE:
-                    return None   # the middle is the object's own floor: a bowl, not a ring
+        if len(a_in):
+            middle = a_in[a_in[:, 2] < low_z]
+    if surround_m is not None and len(middle) >= RING_MIN_POINTS:
+        s = np.asarray(surround_m, dtype=float).reshape(-1, 3)
+        s = s[np.all(np.isfinite(s), axis=1)]
+        # the surface it rests on: what lies outside its outline (a piece of its own
+        # floor cut off as a cluster of its own lies inside it), the highest such
+        # surface below its band (a taller neighbour is left out; of a board it lies on
+        # and the table beyond the board's edge, the board)
+        s = s[(s[:, 2] < low_z) & _outside_outline(raised[:, :2], s[:, :2])]
+        if len(s) >= RING_MIN_POINTS:
+            rise = float(np.median(middle[:, 2]) - np.percentile(s[:, 2], 75.0))
+            log.debug("ring_hole: middle %.1f mm above the surface around", rise * 1000)
+            if rise > HOLE_ON_SUPPORT_M:
+                return None   # the middle is the object's own floor: a bowl, a tray
     return RingHole(np.asarray(centre, dtype=float), r_out, r_in)
 
 
-FLOOR_SAME_COLOUR_DE = 25.0
-"""Chroma difference (CIE a*b*, lightness left out: the inside of a bowl is in its own
-shadow) below which the middle seen through a band is the band's own colour -- a
-bowl's floor -- not what it lies on. Tuned on episodes, and to be re-checked under
-colour and light variation: the rebuilt CLIPort / Code-as-Policies bowls (12 cm, 3 cm
-deep) measured 2-18 between floor and rim, the toy ring of lh10 on its table 61."""
+def _outside_outline(outline_xy: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """(K,) bool: which of ``xy`` (K, 2) lie outside the convex hull of ``outline_xy``
+    (N, 2), metres (all of them when the hull is degenerate)."""
+    from scipy.spatial import ConvexHull, Delaunay, QhullError
+
+    try:
+        hull = ConvexHull(outline_xy)
+        return Delaunay(outline_xy[hull.vertices]).find_simplex(xy) < 0
+    except (QhullError, ValueError):
+        return np.ones(len(xy), dtype=bool)
 
 
-def _chroma_difference(rgb_a, rgb_b) -> float:
-    """Distance of two sRGB colours (0-255) in the CIE a*b* plane (D65)."""
-    a, b = srgb_to_lab(np.asarray([rgb_a, rgb_b], dtype=float))
-    return float(np.linalg.norm((a - b)[1:]))
+HOLE_ON_SUPPORT_M = 0.002
+"""What a hole shows lies within this of the surface seen around the object, metres.
+A ring's hole is the table (or the board) it lies on: measured 0.0-0.1 mm above the
+surface around it on the renders, and a frame's open middle 0.0-0.4 mm. A bowl's floor
+stands its floor thickness above the table, plus its foot: 4 mm for the thinnest
+floors met (the simulator's 4 mm-floor bowls, footless; real ceramic and plastic
+bowls have 3-8 mm floors on a 3-10 mm foot ring). 2 mm is half the thinnest floor and
+2.5 sigma of a D435's depth noise at 0.45 m (0.8 mm; one pixel, the medians compared
+here are over 30 and more). Structural, so it holds for a bowl of any colour and in
+any light; a floor thinner than 2 mm (a sheet-metal tray) would pass, and is left to
+the size priors."""
 
 
 def pole_on_plate(points_m: np.ndarray, support_z_m: float,
@@ -335,10 +365,6 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
             seen["points"], seen["rgb"] = masked_points(frame, prop.mask)
         return seen["points"]
 
-    def colours() -> np.ndarray:
-        points()
-        return seen["rgb"]
-
     support = float(geom.centroid_m[2] - geom.extents_m[2] / 2)
     ext = geom.extents_m
     pole = None
@@ -347,14 +373,17 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
     thin = max(ext[:2]) <= POLE_MAX_WIDTH_M and ext[2] >= POLE_MIN_RISE_M
     if prop.backend == "classic":
         min_fit = float(getattr(perception.detector, "min_fit", 0.02))
-        def around() -> tuple[np.ndarray, np.ndarray]:   # all the frame saw in the mask's box
+        def around() -> tuple[np.ndarray, np.ndarray]:
+            """All the frame saw in the mask's box; and just outside the mask."""
             if "around" not in seen:
-                seen["around"] = masked_points(frame, _box(prop.mask))
+                mask = np.asarray(prop.mask, dtype=bool)
+                seen["around"] = (masked_points(frame, _box(mask))[0],
+                                  masked_points(frame, _box(mask, SURROUND_PX) & ~mask)[0])
             return seen["around"]
 
         label, score, new_geom = _structural_label(lex, prop, geom, points, around, support,
                                                    pole, _cut(prop, perception, occluded=False),
-                                                   sosg, node, min_fit, colours)
+                                                   sosg, node, min_fit)
     else:
         label, score = prop.label, prop.score
         new_geom = _plate_geometry(geom, pole) if label == PEG_BOARD and pole is not None \
@@ -406,26 +435,28 @@ def _relabel_proposal(perception, lex, frame: Observation, det, prop: Proposal, 
 
 
 def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
-                      points: Callable[[], np.ndarray], around: Callable[[], np.ndarray],
+                      points: Callable[[], np.ndarray],
+                      around: Callable[[], tuple[np.ndarray, np.ndarray]],
                       support: float, pole: Optional[PoleSeen], cut_off: bool, sosg: SOSG,
-                      node: Optional[Node], min_fit: float,
-                      colours: Optional[Callable[[], np.ndarray]] = None
+                      node: Optional[Node], min_fit: float
                       ) -> tuple[Optional[str], float, ObjectGeometry]:
     """(label, score, geometry) of a classic proposal given the structural cues
     (``points()`` gives its F_b points, ``around()`` those of all that was seen in its
-    box); label None when no category fits well enough to be proposed."""
+    box and of what was seen just outside it); label None when no category fits well
+    enough to be proposed."""
     attrs = prop.attributes
     shape = attrs.get("shape") if attrs.get("shape") in lex.shape_names else None
     colour = attrs.get("colour") or None
     whole = not (attrs.get("truncated") or attrs.get("occluded"))
     fill = geom.footprint_fill if whole else None
-    if not cut_off:   # a ring cut by the image border shows no closed band
-        fit = lex.category_likelihood(RING, None, geom.extents_m, colour, fill)
-        if fit >= RING_MIN_FIT:
-            near, near_rgb = around()
-            if ring_hole(points(), support, geom.top_z_m, near,
-                         colours() if colours is not None else None, near_rgb) is not None:
-                return RING, fit, geom
+    if not cut_off:   # a ring or a frame cut by the image border shows no closed band
+        fits = {c: lex.category_likelihood(c, None, geom.extents_m, colour, fill)
+                for c in (RING, FRAME) if c in lex}
+        best = max(fits, key=fits.get) if fits else None
+        if best is not None and fits[best] >= RING_MIN_FIT:
+            near, outside = around()
+            if ring_hole(points(), support, geom.top_z_m, near, outside) is not None:
+                return best, fits[best], geom
     if pole is not None:   # the lexicon's size of a peg board is with its pole
         fit = lex.category_likelihood(PEG_BOARD, None, geom.extents_m, colour, fill)
         if fit >= BOARD_MIN_FIT:
@@ -435,7 +466,7 @@ def _structural_label(lex, prop: Proposal, geom: ObjectGeometry,
         return PEG_BOARD, max(board.confidence, 0.3), geom
     ring = None if cut_off else _ring_seen_before(sosg, geom, colour)
     if ring is not None:   # this view misses the hole that an earlier one saw
-        return RING, max(ring.confidence, 0.3), geom
+        return ring.category, max(ring.confidence, 0.3), geom
     best_two = list(attrs.get("category_scores", {}))[:2]
     if prop.label not in STRUCTURAL and not set(best_two) & set(STRUCTURAL):
         return prop.label, prop.score, geom     # neither took part in its label or score
@@ -494,10 +525,12 @@ def _board_seen_before(sosg: SOSG, geom: ObjectGeometry, colour: Optional[str],
 
 
 def _ring_seen_before(sosg: SOSG, geom: ObjectGeometry, colour: Optional[str]) -> Optional[Node]:
-    """A present ring that ``geom`` (of a compatible colour and about its size, centred
-    within :data:`RING_SAME_CENTRE_M` of it) is another view of."""
+    """A present ring or frame that ``geom`` (of a compatible colour and about its size,
+    centred within :data:`RING_SAME_CENTRE_M` of it) is another view of."""
     span = float(max(geom.extents_m[:2]))
-    for r in sosg.nodes(category=RING):
+    for r in [n for c in (RING, FRAME) for n in sosg.nodes(category=c)]:
+        if np.allclose(r.position_m, geom.centroid_m, atol=1e-9):
+            continue   # the node this very view made (its label is what is checked here)
         if colour and r.physical.colour and r.physical.colour != colour:
             continue
         r_span = float(max(r.kinematic.extents_m[:2]))
@@ -534,13 +567,18 @@ def _fold_poles_seen_apart(sosg: SOSG, lex, stamp_s: float, result,
         bottom = float(p.position_m[2] - p.kinematic.extents_m[2] / 2)
         top = float(p.position_m[2] + p.kinematic.extents_m[2] / 2)
         for b in sosg.nodes():
-            if b.id == p.id or b.category == RING or b.kinematic.extents_m[2] > BOARD_MAX_HEIGHT_M \
+            if b.id == p.id or b.category in (RING, FRAME) or b.kinematic.extents_m[2] > BOARD_MAX_HEIGHT_M \
                     or max(b.kinematic.extents_m[:2]) < 3 * span:
                 continue
             b_top = float(b.position_m[2] + b.kinematic.extents_m[2] / 2)
             local = b.pose[:3, :3].T @ (p.position_m - b.position_m)
-            if np.any(np.abs(local[:2]) > b.kinematic.extents_m[:2] / 2) \
-                    or bottom < b_top - STAND_ON_TOLERANCE_M:
+            if np.any(np.abs(local[:2]) > b.kinematic.extents_m[:2] / 2):
+                continue
+            # Well inside the flat node's outline a thin node cannot reach the table
+            # through it: a bottom reported lower is its support estimate (the table
+            # seen beyond the board's edge), not where it stands.
+            inside = bool(np.all(np.abs(local[:2]) <= b.kinematic.extents_m[:2] / 2 - span))
+            if bottom < b_top - STAND_ON_TOLERANCE_M and not inside:
                 continue
             known = pole_part(b) if b.category == PEG_BOARD else None
             piece = known is not None and top >= b_top + 0.01 and float(np.linalg.norm(
@@ -608,13 +646,14 @@ def _written_by(node: Node, geom: ObjectGeometry, stamp_s: float) -> bool:
         bool(np.allclose(node.position_m, geom.centroid_m, atol=1e-9))
 
 
-def _box(mask: np.ndarray) -> np.ndarray:
-    """(H, W) bool: the bounding box of ``mask``'s pixels."""
+def _box(mask: np.ndarray, margin_px: int = 0) -> np.ndarray:
+    """(H, W) bool: the bounding box of ``mask``'s pixels, grown by ``margin_px``."""
     out = np.zeros_like(mask, dtype=bool)
     rows = np.flatnonzero(mask.any(axis=1))
     cols = np.flatnonzero(mask.any(axis=0))
     if len(rows):
-        out[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1] = True
+        m = int(margin_px)
+        out[max(rows[0] - m, 0):rows[-1] + 1 + m, max(cols[0] - m, 0):cols[-1] + 1 + m] = True
     return out
 
 

@@ -34,7 +34,9 @@ Pipeline of :func:`segment_frame` (``Segmentation.timings_ms`` times each step):
    ``min_pixels`` (at 640x480; scaled with the image area), and thin ones (a basket's
    near rim seen edge-on, under 2.5 px wide on average and under 4 ``min_pixels``), join
    the big component they touch most (thin ones only one of their own colour), or are
-   dropped.
+   dropped. *Surface markings* -- a smaller component cut from the one it borders most
+   by colour alone, its border depth-continuous (a tomato's calyx, a stalk, a label) --
+   join that component: :func:`_merge_markings`.
 6. ``components`` - holes in each component's mask (a plate's floor where it is within
    the noise of the table, pixels without depth: anything within ``HOLE_MAX_HEIGHT_M``
    of the table) are filled unless another component owns them, so a container's mask
@@ -391,6 +393,94 @@ def _absorb_small(labels: np.ndarray, n: int, min_px: int, adjacency: np.ndarray
     return renum[mapping[labels]], len(keep)
 
 
+MARKING_MAX_SHARE = 0.5
+"""A surface marking has at most this many pixels per pixel of its host: the host's
+colour is the object's dominant one, so what is cut off it is the minority."""
+MARKING_MIN_CONTINUOUS = 0.9
+"""At least this share of the 4-neighbour pairs across a marking's border with its host
+are depth-continuous (the two were cut apart by colour alone). Measured at 640x480 from
+the observation pose: calyxes, stalks and end caps of the textured library fruit (the
+library layouts and every VLA / clutter scene, seeds 0-1: 23 splits) all measure 1.00;
+an object on or in another (orange, mango, strawberry on plates, banana across a plate,
+tomato in the basket, a cube on a cube) 0.00-0.64, the highest a sliver of the lower
+cube. 0.9 sits between, with room for a few noisy pairs."""
+MARKING_MIN_BORDER = 0.35
+"""At least this share of a marking's outline (its 4-neighbour pairs with other pixels,
+above-table or not) borders its host: measured 0.53-1.00 for the markings above (all of
+it for a calyx enclosed by the fruit, about half for a cap at an elongated fruit's end).
+A guard for a case the library does not have: a box abutting another of the same height
+is depth-continuous with it but shares at most one of its four sides (0.25)."""
+
+
+def _merge_markings(labels: np.ndarray, n: int, cont_x: np.ndarray,
+                    cont_y: np.ndarray) -> tuple[np.ndarray, int]:
+    """Join surface markings (a tomato's calyx, a stalk, a label) to the object they are on.
+
+    A component A is a marking on component B when B is the component it borders most,
+    A has at most :data:`MARKING_MAX_SHARE` of B's pixels, at least
+    :data:`MARKING_MIN_CONTINUOUS` of the pairs across the A-B border are
+    depth-continuous (no surface step: they were cut by colour alone), at least
+    :data:`MARKING_MIN_BORDER` of A's outline is that border, and A borders no other
+    component depth-continuously (over a tenth of the A-B border). Something lying on
+    or leaning against B steps in depth along its outline and stays its own candidate.
+    Returns labels renumbered 1..K.
+    """
+    if n < 2:
+        return labels, n
+    m1 = n + 1
+    sizes = np.bincount(labels.ravel(), minlength=m1)
+    pair_keys, pair_cont = [], []
+    outline = np.zeros(m1, dtype=np.int64)
+    for a, b, cont in ((labels[:, :-1], labels[:, 1:], cont_x),
+                       (labels[:-1, :], labels[1:, :], cont_y)):
+        differ = a != b
+        pa, pb, pc = a[differ].astype(np.int64), b[differ].astype(np.int64), cont[differ]
+        outline += np.bincount(pa, minlength=m1) + np.bincount(pb, minlength=m1)
+        both = (pa > 0) & (pb > 0)
+        for p, q in ((pa, pb), (pb, pa)):
+            pair_keys.append(p[both] * m1 + q[both])
+            pair_cont.append(pc[both])
+    if not pair_keys or not sum(len(k) for k in pair_keys):
+        return labels, n
+    keys = np.concatenate(pair_keys)
+    cont = np.concatenate(pair_cont)
+    uniq, inv = np.unique(keys, return_inverse=True)
+    total = np.bincount(inv)
+    continuous = np.bincount(inv, weights=cont.astype(float))
+    src, dst = np.divmod(uniq, m1)
+    mapping = np.arange(m1)
+    for a in np.unique(src):
+        rows = np.flatnonzero(src == a)
+        host = rows[np.argmax(total[rows])]
+        b = int(dst[host])
+        if sizes[a] > MARKING_MAX_SHARE * sizes[b] or mapping[b] == a:
+            continue
+        log.debug("marking test %d on %d: %d / %d px, continuous %.2f, border %.2f",
+                  a, b, sizes[a], sizes[b], continuous[host] / total[host],
+                  total[host] / max(outline[a], 1))
+        if continuous[host] < MARKING_MIN_CONTINUOUS * total[host]:
+            continue
+        if total[host] < MARKING_MIN_BORDER * outline[a]:
+            continue
+        others = rows[rows != host]
+        if continuous[others].sum() > 0.1 * total[host]:
+            continue
+        mapping[a] = b
+    if (mapping == np.arange(m1)).all():
+        return labels, n
+    # Follow chains (a marking on a marking) to the final host.
+    for _ in range(n):
+        nxt = mapping[mapping]
+        if (nxt == mapping).all():
+            break
+        mapping = nxt
+    keep = np.unique(mapping[1:])
+    renum = np.zeros(m1, dtype=np.int32)
+    renum[keep] = np.arange(1, len(keep) + 1, dtype=np.int32)
+    log.debug("segmentation: %d surface marking(s) joined to their objects", n - len(keep))
+    return renum[mapping[labels]], len(keep)
+
+
 CONTACT_MIN_SHARE = 0.05
 """Supporting contact pixels must make up this share of a mask's outline (and at least
 5 pixels) to set the support: a few stray pixels next to a fruit must not."""
@@ -496,6 +586,7 @@ def segment_frame(obs: Observation, config: Optional[SegmentationConfig] = None)
     labels, n = _label_with_cuts(mask, link_x, link_y)
     min_px = max(1, int(round(cfg.min_pixels * (h * w) / (640.0 * 480.0))))
     labels, n = _absorb_small(labels, n, min_px, mask, same_x, same_y)
+    labels, n = _merge_markings(labels, n, cont_x, cont_y)
     lap("label")
 
     pad = 4

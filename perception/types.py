@@ -38,6 +38,37 @@ class Proposal:
     """Backend extras: colour name, shape class, the category scores, ..."""
 
 
+@dataclass(frozen=True)
+class LabelCandidates:
+    """The categories one object's evidence does not tell apart, best first.
+
+    A detector that scores every category (the classic one) keeps the runners-up whose
+    likelihood is within its stated ratio of the best: a red 5 cm sphere is an apple, a
+    tomato or a strawberry as far as shape, size and one colour name go. Grounding a
+    phrase that names one of them then answers "ambiguous" with the objects it could
+    be, rather than trusting the label's tie order.
+    """
+
+    scores: tuple[tuple[str, float], ...]
+    """``(category, likelihood)`` pairs, best first; the first is the object's label."""
+    ratio: float
+    """The runners-up kept have at least this share of the best likelihood."""
+
+    @property
+    def categories(self) -> tuple[str, ...]:
+        """The candidate category names, best first."""
+        return tuple(c for c, _ in self.scores)
+
+    @property
+    def ambiguous(self) -> bool:
+        """True when the evidence leaves more than one category."""
+        return len(self.scores) > 1
+
+    def text(self) -> str:
+        """``"apple 0.82 / tomato 0.80"``."""
+        return " / ".join(f"{c} {s:.2f}" for c, s in self.scores)
+
+
 @runtime_checkable
 class Detector(Protocol):
     """An open-vocabulary detector backend (registered under ``unimanip.detectors``)."""

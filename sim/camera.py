@@ -37,6 +37,9 @@ __all__ = [
     "intrinsics_from_vertical_fov",
     "DepthNoiseModel",
     "Lighting",
+    "ColourResponse",
+    "white_balance_gains",
+    "daylight_xy",
     "RGBDFrame",
     "RGBDCamera",
     "projection_matrix",
@@ -296,6 +299,122 @@ class Lighting:
         )
 
 
+# --------------------------------------------------------------------------- colour response
+
+D65_CCT_K = 6504.0
+"""Correlated colour temperature of CIE illuminant D65, kelvin (CIE 15:2004: the nominal
+6500 K times 1.4388/1.4380, the revised second radiation constant)."""
+
+# Linear sRGB -> CIE XYZ (D65), IEC 61966-2-1:1999 (the sRGB standard); its inverse takes
+# an illuminant's white point into the camera's linear RGB.
+_SRGB_TO_XYZ = np.array([[0.4124564, 0.3575761, 0.1804375],
+                         [0.2126729, 0.7151522, 0.0721750],
+                         [0.0193339, 0.1191920, 0.9503041]])
+_XYZ_TO_SRGB = np.linalg.inv(_SRGB_TO_XYZ)
+_LUMA = _SRGB_TO_XYZ[1]
+"""Relative luminance Y of linear sRGB (the middle row of the matrix above)."""
+
+
+def _srgb_decode(code: np.ndarray) -> np.ndarray:
+    """sRGB-encoded values in [0, 1] -> linear light (IEC 61966-2-1 transfer function)."""
+    return np.where(code <= 0.04045, code / 12.92, ((code + 0.055) / 1.055) ** 2.4)
+
+
+def _srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """Linear light in [0, 1] -> sRGB-encoded values (inverse of :func:`_srgb_decode`)."""
+    linear = np.clip(linear, 0.0, 1.0)
+    return np.where(linear <= 0.0031308, 12.92 * linear,
+                    1.055 * np.power(linear, 1.0 / 2.4) - 0.055)
+
+
+_DECODE_LUT = _srgb_decode(np.arange(256) / 255.0)
+"""Linear value of every 8-bit sRGB code (exact for uint8 images)."""
+
+
+def daylight_xy(cct_k: float) -> tuple[float, float]:
+    """CIE 1931 chromaticity (x, y) of the CIE daylight illuminant at ``cct_k`` kelvin.
+
+    The daylight locus of CIE 15:2004 (Colorimetry, 3rd ed., section 3.1, eqs. 3.3-3.4),
+    defined for 4000 K to 25000 K; at 6504 K it gives D65 (0.3127, 0.3291).
+    """
+    t = float(cct_k)
+    if not 4000.0 <= t <= 25000.0:
+        raise ConfigError(f"the CIE daylight locus is defined for 4000-25000 K, got {t:.0f} K")
+    if t <= 7000.0:
+        x = -4.6070e9 / t ** 3 + 2.9678e6 / t ** 2 + 0.09911e3 / t + 0.244063
+    else:
+        x = -2.0064e9 / t ** 3 + 1.9018e6 / t ** 2 + 0.24748e3 / t + 0.237040
+    y = -3.000 * x * x + 2.870 * x - 0.275
+    return x, y
+
+
+def _white_linear_rgb(cct_k: float) -> np.ndarray:
+    x, y = daylight_xy(cct_k)
+    xyz = np.array([x / y, 1.0, (1.0 - x - y) / y])  # Y = 1
+    return _XYZ_TO_SRGB @ xyz
+
+
+def white_balance_gains(illuminant_k: float,
+                        balanced_for_k: float = D65_CCT_K) -> tuple[float, float, float]:
+    """Per-channel linear-RGB gains of a camera balanced for ``balanced_for_k`` under
+    daylight of ``illuminant_k`` (both CCTs in kelvin, on the CIE daylight locus).
+
+    A white surface lit by the illuminant images at the illuminant's white point in
+    linear sRGB divided by the white point the camera's balance assumes, channel by
+    channel (a von Kries-style diagonal model in the camera's RGB, an approximation:
+    real sensors balance in their own primaries). The gains are scaled to keep the
+    luminance of white at 1, so white balance does not also change exposure. A
+    higher ``illuminant_k`` than the balance gives a bluer image, a lower one a warmer.
+    """
+    gains = _white_linear_rgb(illuminant_k) / _white_linear_rgb(balanced_for_k)
+    # Relative to white's luminance (the row sums to 1 only to 1e-7): exactly 1s at D65.
+    gains = gains * (float(_LUMA.sum()) / float(_LUMA @ gains))
+    return (float(gains[0]), float(gains[1]), float(gains[2]))
+
+
+@dataclass(frozen=True)
+class ColourResponse:
+    """What the colour camera's exposure and white balance do to a rendered image.
+
+    Applied to the rendered sRGB image in linear light: decode sRGB, multiply every
+    channel by ``2 ** exposure_ev`` and its white-balance gain, encode, clip to 8 bits.
+    The identity (0 EV, unit gains) leaves the image bit for bit as rendered.
+    """
+
+    exposure_ev: float = 0.0
+    """Exposure error, stops: +1 doubles the light reaching each pixel (before clipping)."""
+    white_balance_gains: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    """Linear-light gains of R, G, B (see :func:`white_balance_gains`)."""
+
+    def __post_init__(self) -> None:
+        g = np.asarray(self.white_balance_gains, dtype=float)
+        if g.shape != (3,) or not np.isfinite(g).all() or (g <= 0).any():
+            raise ConfigError("ColourResponse.white_balance_gains must be three positive "
+                              f"numbers, got {self.white_balance_gains}")
+        if not np.isfinite(self.exposure_ev):
+            raise ConfigError(f"ColourResponse.exposure_ev must be finite, got {self.exposure_ev}")
+
+    @property
+    def is_identity(self) -> bool:
+        return self.exposure_ev == 0.0 and tuple(self.white_balance_gains) == (1.0, 1.0, 1.0)
+
+    @property
+    def channel_gains(self) -> np.ndarray:
+        """(3,) total linear-light gain of R, G, B: exposure times white balance."""
+        return (2.0 ** self.exposure_ev) * np.asarray(self.white_balance_gains, dtype=float)
+
+    def apply(self, rgb: np.ndarray) -> np.ndarray:
+        """(H, W, 3) uint8 sRGB -> the same image through this exposure and white balance
+        (a new uint8 array; the identity returns the input unchanged)."""
+        if self.is_identity:
+            return rgb
+        rgb = np.asarray(rgb)
+        if rgb.dtype != np.uint8 or rgb.shape[-1:] != (3,):
+            raise ValueError(f"expected an (H, W, 3) uint8 image, got {rgb.dtype} {rgb.shape}")
+        linear = _DECODE_LUT[rgb] * self.channel_gains
+        return np.round(_srgb_encode(linear) * 255.0).astype(np.uint8)
+
+
 @dataclass
 class RGBDFrame:
     """One aligned RGB-D(-segmentation) image from the simulated camera."""
@@ -469,7 +588,8 @@ class RGBDCamera:
     def __init__(self, client: int, intrinsics: CameraIntrinsics,
                  noise: Optional[DepthNoiseModel] = DepthNoiseModel(),
                  near_m: float = 0.01, far_m: float = 10.0,
-                 lighting: Lighting = Lighting(), seed: Optional[int] = None) -> None:
+                 lighting: Lighting = Lighting(), seed: Optional[int] = None,
+                 response: ColourResponse = ColourResponse()) -> None:
         """
         Args:
             client: pybullet physics client id (DIRECT or GUI).
@@ -480,6 +600,9 @@ class RGBDCamera:
                 drawn; the ratio far/near sets depth-buffer resolution (fine at 1000).
             lighting: light direction, coefficients and shadows.
             seed: seeds the camera's own generator, used when ``render`` gets no rng.
+            response: exposure and white balance applied to the colour image after
+                rendering (``SimConfig.variation``); the default leaves it as rendered.
+                Depth and segmentation never see it.
         """
         _check_intrinsics(intrinsics)
         if not p.getConnectionInfo(physicsClientId=client).get("isConnected", 0):
@@ -491,6 +614,7 @@ class RGBDCamera:
         self.near_m = float(near_m)
         self.far_m = float(far_m)
         self.lighting = lighting
+        self.response = response
         self._projection = _gl_list(projection_matrix(intrinsics, near_m, far_m))
         self._rng = np.random.default_rng(seed)
 
@@ -510,7 +634,7 @@ class RGBDCamera:
                   k.width, k.height, 1e3 * (time.perf_counter() - t0))
         # pybullet returns numpy arrays when built with numpy; reshape also covers lists.
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)[..., :3].copy()
-        return rgb, depth_buffer, seg
+        return self.response.apply(rgb), depth_buffer, seg
 
     def render(self, world_T_camera: np.ndarray,
                rng: Optional[np.random.Generator] = None) -> RGBDFrame:

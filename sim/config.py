@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 from unimanip.sim.faults import FaultSpec, parse_faults
@@ -57,6 +57,15 @@ class SimConfig(BaseModel):
     object's coefficient is multiplied by a seeded factor uniform in [1 - s, 1 + s]
     (never below ``unimanip.sim.world.MIN_LATERAL_FRICTION``). The table, the gripper
     pads and fixtures (drawers, buttons) keep theirs. 0 = the library's values."""
+    variation: Literal["none", "standard", "wide"] = "none"
+    """Seeded variation of the world (``unimanip.sim.variation``, docs/variation.md):
+    ``standard`` varies each object's size (±20 %, graspables capped at the gripper's
+    width) and colour (LCh hue ±8°, lightness ±10 %), the light's direction and
+    intensity, the table's colour and the wrist camera's exposure (±0.3 EV) and white
+    balance (±800 K around D65); ``wide`` about 1.75x those ranges. Drawn from the
+    world's seed on streams of their own (placement draws unchanged). ``none`` (the
+    library default) is the world as its tables describe it, bit for bit; ``unimanip
+    eval`` defaults to ``standard``."""
     faults: tuple[FaultSpec, ...] = ()
     """Injected faults for testing failure recovery (``unimanip.sim.faults``): FaultSpecs
     or their text form, e.g. ``"grasp_slip,depth_noise_burst:frames=3"``; none by default."""

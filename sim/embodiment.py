@@ -42,7 +42,9 @@ class SimEmbodiment(EmbodimentBase):
         cfg = world.config
         self.intrinsics = d435_intrinsics(cfg.wrist_width, cfg.wrist_height)
         noise = DepthNoiseModel() if cfg.depth_noise else None
-        self.camera = RGBDCamera(world.client, self.intrinsics, noise=noise)
+        # The world's light and the camera's exposure / white balance (SimConfig.variation).
+        self.camera = RGBDCamera(world.client, self.intrinsics, noise=noise,
+                                 lighting=world.lighting, response=world.camera_response)
         # Sensor noise has its own stream so that rendering more or fewer frames
         # does not change the physics randomisation.
         self._noise_rng = np.random.default_rng([world.seed, 0xD435])

@@ -24,6 +24,12 @@ physics allows) and without the calibration error (it reads ground truth and nev
 uses the camera pose); the friction spread is physics and applies to it too.
 ``EvalSpec.perturb=False`` turns calibration error and friction spread off (depth noise
 and the fault mode stay as given); ``--faults none`` turns off only the faults.
+
+Variation (``EvalSpec.variation``, ``--variation``; :mod:`unimanip.sim.variation`): each
+episode's objects are resized and recoloured and its light, table and wrist-camera
+exposure and white balance varied, drawn from the episode seed (the same for every
+variant and agent, the oracle included: it is the world, not a sensor error).
+``standard`` by default, ``none`` for the objects exactly as the tables give them.
 """
 
 from __future__ import annotations
@@ -42,6 +48,10 @@ from typing import Any, Optional
 from unimanip.errors import UniManipError
 from unimanip.serialise import json_default
 from unimanip.sim.external import EXTERNAL_SUITES  # the rebuilt benchmarks, --suite external
+
+VARIATION_LEVELS: tuple[str, ...] = ("none", "standard", "wide")
+"""``--variation`` choices (``unimanip.sim.variation.VARIATION_LEVELS``; repeated here so
+the CLI validates without importing the simulator)."""
 
 log = logging.getLogger(__name__)
 
@@ -179,6 +189,8 @@ class EvalSpec:
     perturb: bool = True
     """Apply :data:`PERTURBATION_KNOBS` (calibration error, friction spread); False for
     tests and ablations. Depth noise and the fault mode do not depend on it."""
+    variation: str = "standard"
+    """``SimConfig.variation`` of every episode: none, standard or wide."""
 
     def validate(self) -> None:
         if self.trials < 1:
@@ -193,6 +205,9 @@ class EvalSpec:
             if v not in VARIANTS:
                 raise EvalError(f"unknown variant {v!r}; choose V1 (RIK), V2 (RIK + CFP) or "
                                 "V3 (RIK + CFP + FDR)")
+        if self.variation not in VARIATION_LEVELS:
+            raise EvalError(f"unknown variation {self.variation!r}; choose "
+                            f"{', '.join(VARIATION_LEVELS)}")
         if self.faults not in ("standard", "none"):
             from unimanip.sim.faults import parse_faults
 
@@ -224,6 +239,8 @@ def config_fingerprint(spec: EvalSpec) -> str:
             "robot": spec.robot, "v": RECORD_VERSION}
     if spec.perturb:  # absent when off, so unperturbed results keep their old keys
         data["perturbations"] = {name: value for name, value in PERTURBATION_KNOBS.values()}
+    if spec.variation != "none":  # likewise: results without variation keep their keys
+        data["variation"] = spec.variation
     return hashlib.sha1(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
 
 
@@ -273,7 +290,8 @@ def build_jobs(spec: EvalSpec) -> tuple[list[dict[str, Any]], list[str]]:
                             "size": list(spec.size), "robot": spec.robot,
                             "use_memory": spec.use_memory, "memory_dir": spec.memory_dir,
                             "episode_dirs": spec.episode_dirs, "record_video": spec.record_video,
-                            "perturb": bool(spec.perturb), "config": fp,
+                            "perturb": bool(spec.perturb), "variation": spec.variation,
+                            "config": fp,
                         })
     if len(missing) == len(spec.suites):
         raise MissingSuiteError(_missing_text(missing))
@@ -310,6 +328,8 @@ def sim_config_for(job: dict[str, Any]):
                 update[name] = value
     if job.get("faults"):
         update["faults"] = job["faults"]
+    if "variation" in fields:
+        update["variation"] = job.get("variation", "none")
     return SimConfig(**update)
 
 
@@ -321,7 +341,8 @@ _PERTURBATION_TEXT = {
 }
 
 
-def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, Any]:
+def perturbations(faults: str = "standard", perturb: bool = True,
+                  variation: str = "none") -> dict[str, Any]:
     """Which of the suite's standard perturbations this build applies, for the summary.
 
     One text per perturbation: ``SimConfig.<field>=<value>: what it does``, or ``off
@@ -338,6 +359,7 @@ def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, A
         else:
             out[what] = f"SimConfig.{name}={value}: " + _PERTURBATION_TEXT.get(
                 what, "").format(value=value)
+    out["variation"] = _variation_text(variation)
     if faults == "standard":
         out["faults"] = "; ".join(
             f"{'/'.join(suites)}: " + ", ".join(f"{t or 'none'} {p:.0%}" for t, p in mix)
@@ -345,6 +367,21 @@ def perturbations(faults: str = "standard", perturb: bool = True) -> dict[str, A
     else:
         out["faults"] = faults
     return out
+
+
+def _variation_text(level: str) -> str:
+    from unimanip.sim.variation import ranges
+
+    if level == "none":
+        return "none (SimConfig.variation=none: objects, light and camera as the tables give them)"
+    r = ranges(level)
+    return (f"SimConfig.variation={level}: object size x U[{1 - r.scale:.2f}, {1 + r.scale:.2f}] "
+            f"(graspables capped at the gripper's width), hue +-{r.hue_deg:g} deg, lightness "
+            f"+-{r.lightness:.0%}; light azimuth +-{r.light_azimuth_deg:g} deg, elevation "
+            f"+-{r.light_elevation_deg:g} deg, intensity +-{r.light_intensity:.0%}; table hue "
+            f"+-{r.table_hue_deg:g} deg, lightness +-{r.table_lightness:.0%}; exposure "
+            f"+-{r.exposure_ev:g} EV, white balance +-{r.white_balance_k:g} K around D65; "
+            "seeded per episode (oracle too)")
 
 
 def _mixes_by_suite() -> list[tuple[tuple[tuple[str, float], ...], list[str]]]:
@@ -427,6 +464,7 @@ def run_job(job: dict[str, Any]) -> dict[str, Any]:
                                                 "variant", "brain", "perception", "faults",
                                                 "config")}
     rec["size"] = "x".join(str(v) for v in job["size"])
+    rec["variation"] = cfg.variation
     if job["agent"] == "oracle":
         from unimanip.sim.episode import run_oracle_episode
 
@@ -515,7 +553,8 @@ def crashed_record(job: dict[str, Any], error: str) -> dict[str, Any]:
                                                 "has_distractors", "trial", "seed", "agent",
                                                 "variant", "brain", "perception", "faults",
                                                 "config")}
-    rec.update(size="x".join(str(v) for v in job["size"]), success=False, judge={},
+    rec.update(size="x".join(str(v) for v in job["size"]), variation=job.get("variation", "none"),
+               success=False, judge={},
                status="crashed", message=error, error=error, trace=[], reflections=[],
                wall_time_s=None, sim_time_s=None, timings_ms={}, fault_log=[], plan=[],
                partial_success=False, distractor_grasped=False,

@@ -872,13 +872,12 @@ def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: fl
 
     if spec.is_fixture:
         return _spawn_fixture(client, spec, xy, yaw, z_base)
-    geom = spec.body_geometry()
+    from unimanip.sim import textures  # imports this module's types: import late
+
     col = _collision_shape(client, spec)
-    mesh = geom.visual
-    vis = p.createVisualShape(
-        p.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.indices.ravel().tolist(),
-        normals=mesh.normals.tolist(), rgbaColor=list(spec.rgba),
-        specularColor=[0.1, 0.1, 0.1], physicsClientId=client)
+    # The visual mesh, with procedural surface detail (a tomato's calyx, a strawberry's
+    # seeds) where the kind has any: then UV-mapped and white, the colour in the texture.
+    vis = textures.create_visual_shape(client, spec)
     if col < 0 or vis < 0:
         raise SceneError(f"pybullet refused the shapes of object {spec.name!r}")
     origin = (float(xy[0]), float(xy[1]), float(z_base) + spec.origin_height_m)
@@ -886,6 +885,7 @@ def spawn_object(client: int, spec: ObjectSpec, xy: tuple[float, float], yaw: fl
         baseMass=spec.mass_kg, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
         basePosition=origin, baseOrientation=p.getQuaternionFromEuler((0.0, 0.0, yaw)),
         physicsClientId=client)
+    textures.texture_body(client, body, spec)
     p.changeDynamics(
         body, -1, lateralFriction=spec.lateral_friction,
         rollingFriction=spec.rolling_friction, spinningFriction=spec.spinning_friction,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -27,8 +28,12 @@ MOVE_TO_SUCCESS_MARGIN_M = 0.05
 
 
 def place_objects(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec,
-                  rng: np.random.Generator) -> list[PlacedObject]:
+                  rng: np.random.Generator,
+                  specs: Optional[Mapping[str, ObjectSpec]] = None) -> list[PlacedObject]:
     """Positions and headings for every object of ``scene``, in scene order.
+
+    ``specs`` (by instance id) overrides the library entry of an instance: the world's
+    varied object (``SimConfig.variation``), whose size placement must respect.
 
     Fixed placements are kept as given. Random ones are drawn, largest footprint
     first, uniformly in their region, subject to: the centre within the robot's
@@ -42,7 +47,8 @@ def place_objects(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec
     restarts = 10
     stuck = ""
     for _ in range(restarts):
-        placed, stuck = _try_place(scene, library, robot, rng, max(1, cfg.max_tries // restarts))
+        placed, stuck = _try_place(scene, library, robot, rng, max(1, cfg.max_tries // restarts),
+                                   specs or {})
         if placed is not None:
             return [placed[o.instance_id] for o in scene.objects]
     raise SceneError(
@@ -52,17 +58,22 @@ def place_objects(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec
 
 
 def _try_place(scene: Scene, library: dict[str, ObjectSpec], robot: RobotSpec,
-               rng: np.random.Generator, tries: int) -> tuple[dict[str, PlacedObject] | None, str]:
+               rng: np.random.Generator, tries: int,
+               specs: Mapping[str, ObjectSpec]) -> tuple[dict[str, PlacedObject] | None, str]:
     cfg = scene.placement
+
+    def spec_of(o) -> ObjectSpec:
+        return specs.get(o.instance_id) or library[o.object]
+
     # Every object a goal names (not only the first goal's): all of them must be within
     # reach, and placing them first keeps a distractor or a wide-region target from
     # taking the narrow region a container was given (lh05 seed 6 could not place its bowl).
     task_objects = set(scene.task.objects)
     order = sorted(scene.objects, key=lambda o: (o.xy is None, o.instance_id not in task_objects,
-                                                 -library[o.object].footprint_radius_m))
+                                                 -spec_of(o).footprint_radius_m))
     placed: dict[str, PlacedObject] = {}
     for o in order:
-        spec = library[o.object]
+        spec = spec_of(o)
         region = o.region or cfg.region
         for _ in range(tries):
             if o.xy is not None:

@@ -22,7 +22,9 @@ def third_person_camera(world: SimWorld, width: int, height: int) -> tuple[RGBDC
     """The fixed scene camera (about 55° horizontal field of view) and its pose."""
     f = 0.9 * width
     intr = CameraIntrinsics(width, height, f, f, width / 2 - 0.5, height / 2 - 0.5)
-    return RGBDCamera(world.client, intr, noise=None), look_at(THIRD_PERSON_EYE_M, THIRD_PERSON_TARGET_M)
+    # The world's light (SimConfig.variation); its own exposure is right (a person's camera).
+    return (RGBDCamera(world.client, intr, noise=None, lighting=world.lighting),
+            look_at(THIRD_PERSON_EYE_M, THIRD_PERSON_TARGET_M))
 
 
 def depth_to_rgb(depth: np.ndarray, max_m: float = 1.0) -> np.ndarray:
@@ -78,7 +80,10 @@ class VideoRecorder:
         w = width or cfg.video_width
         h = height or cfg.video_height
         f = 615.0 * h / 480.0
-        self.wrist = RGBDCamera(world.client, CameraIntrinsics(w, h, f, f, w / 2 - 0.5, h / 2 - 0.5), noise=None)
+        # As the agent saw it: the world's light, the wrist camera's exposure and balance.
+        self.wrist = RGBDCamera(world.client, CameraIntrinsics(w, h, f, f, w / 2 - 0.5, h / 2 - 0.5),
+                                noise=None, lighting=world.lighting,
+                                response=world.camera_response)
         self.wrist_link = wrist_camera_link
         self.frames: list[np.ndarray] = []
         self._next_t = world.sim_time_s

@@ -21,13 +21,16 @@ import pybullet as p
 
 from unimanip.geometry import invert, pose, quat_xyzw
 from unimanip.robots import RobotSpec, get_robot
-from unimanip.sim.camera import hand_eye_error
+from unimanip.errors import SceneError
+from unimanip.sim.camera import ColourResponse, Lighting, hand_eye_error
 from unimanip.sim.config import SimConfig
 from unimanip.sim.faults import FaultInjector
-from unimanip.sim.objects import (ObjectSpec, fixture_links, spawn_fill,
+from unimanip.sim.objects import (ObjectSpec, fill_positions, fixture_links, spawn_fill,
                                   spawn_object)
 from unimanip.sim.placement import place_objects
 from unimanip.sim.scene import Scene
+from unimanip.sim.variation import (AppliedObject, VariationDraw, apply_object_draw,
+                                    draw_variation, table_texture_available)
 
 log = logging.getLogger(__name__)
 
@@ -95,8 +98,16 @@ class SimWorld:
         """What the fault injector did (kind, sim time, details): simulator side only."""
         self.perturbation_log: dict = {}
         """The episode's drawn perturbations, simulator side only: ``calibration_error``
-        (translation_m / rotation_rad vectors in the optical frame, their norms) and
-        ``friction`` (per instance id: factor, lateral_friction). Empty when none is on."""
+        (translation_m / rotation_rad vectors in the optical frame, their norms),
+        ``friction`` (per instance id: factor, lateral_friction) and ``variation`` (level,
+        per-object scale and colour, light, table, exposure, white balance; see
+        ``unimanip.sim.variation``). Empty when none is on."""
+        self.variation: Optional[VariationDraw] = None
+        """The episode's variation draw (``SimConfig.variation``); None at level none."""
+        self.lighting: Lighting = Lighting()
+        """The light every camera of this world renders with (varied by the draw)."""
+        self.camera_response: ColourResponse = ColourResponse()
+        """The wrist camera's exposure and white balance (varied by the draw)."""
         try:
             self._build()
         except Exception:
@@ -132,11 +143,17 @@ class SimWorld:
             deterministicOverlappingPairs=1,
             physicsClientId=c,
         )
+        if self.config.variation != "none":
+            # Pure draws from streams of their own: self.rng (placement) is not touched.
+            self.variation = draw_variation(self.config.variation, self.seed, self.scene.name,
+                                            [o.instance_id for o in self.scene.objects])
+            self.lighting = self.variation.lighting(self.lighting)
+            self.camera_response = self.variation.camera_response()
         self.table_id = self._make_table()
         self._load_robot()
         library = self.scene.library()
         self.objects: dict[str, SimObject] = {}
-        for placed in place_objects(self.scene, library, self.spec, self.rng):
+        for placed in self._place(library):
             body = spawn_object(c, placed.spec, (placed.x_m, placed.y_m), placed.yaw_rad)
             obj = SimObject(placed.instance_id, placed.spec, body, np.eye(4))
             self.objects[placed.instance_id] = obj
@@ -160,6 +177,63 @@ class SimWorld:
             if obj.spec.is_fixture:
                 obj.joint_min_m = obj.joint_max_m = self.joint_position(obj.instance_id)
 
+    def _place(self, library: dict[str, ObjectSpec]):
+        """Placement of the scene's objects, with their varied specs under a variation.
+
+        Bigger objects may not fit a tight scene: then the layout is drawn again with the
+        objects at fixed positions (a grid of blocks, a row of stands) at their own size,
+        and if that does not fit either, with every object at its own size (all still
+        recoloured); the log says which (``capped_by: placement``).
+        """
+        if self.variation is None:
+            return place_objects(self.scene, library, self.spec, self.rng)
+        fixed = {o.instance_id for o in self.scene.objects if o.xy is not None}
+        tiers = [set(), fixed, {o.instance_id for o in self.scene.objects}]
+        tiers = [t for i, t in enumerate(tiers) if i == 0 or t != tiers[i - 1]]
+        for k, unscaled in enumerate(tiers):
+            applied = self._varied_specs(library, unscaled)
+            try:
+                placed = place_objects(self.scene, library, self.spec, self.rng,
+                                       specs={iid: a.spec for iid, a in applied.items()})
+                break
+            except SceneError as exc:
+                if k == len(tiers) - 1:
+                    raise
+                log.info("variation: the scaled objects do not fit (%s); trying again with "
+                         "%s at their own size", exc,
+                         "the fixed-position objects" if tiers[k + 1] == fixed else "all objects")
+        draw = self.variation
+        self.perturbation_log["variation"] = {
+            "level": draw.level, "seed": draw.seed,
+            "objects": {iid: a.log(library[self.scene.placement_of(iid).object],
+                                   draw.objects[iid]) for iid, a in applied.items()},
+            **draw.scene_log(),
+            "table": self._table_log}
+        log.info("variation %s: %s", draw.level, {iid: round(a.scale, 3) for iid, a in applied.items()})
+        return placed
+
+    def _varied_specs(self, library: dict[str, ObjectSpec],
+                      unscaled: set[str]) -> dict[str, AppliedObject]:
+        """Each object under its draw; those in ``unscaled`` recoloured only."""
+        out: dict[str, AppliedObject] = {}
+        for o in self.scene.objects:
+            fill = o.fill
+
+            def fits(spec: ObjectSpec, fill=fill) -> bool:
+                if fill is None:
+                    return True
+                try:
+                    fill_positions(fill.count, fill.radius_m, spec)
+                except ValueError:
+                    return False
+                return True
+
+            out[o.instance_id] = apply_object_draw(library[o.object],
+                                                   self.variation.objects[o.instance_id],
+                                                   fits=fits,
+                                                   allow_scale=o.instance_id not in unscaled)
+        return out
+
     def begin_step(self) -> None:
         """Start a chain's next step: a fixture's travel extremes start again from where
         it is (so a second press of a button is judged by the second press)."""
@@ -171,14 +245,39 @@ class SimWorld:
         c = self.client
         t = self.scene.table
         half = [t.size_m[0] / 2, t.size_m[1] / 2, TABLE_THICKNESS_M / 2]
+        rgba = tuple(t.rgba)
+        if self.variation is not None:
+            rgba = self.variation.table_rgba(rgba)
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=t.rgba, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=c)
         body = p.createMultiBody(0, col, vis, [t.x_offset_m + half[0], 0.0, -half[2]], physicsClientId=c)
         p.changeDynamics(body, -1, lateralFriction=0.8, restitution=0.0, physicsClientId=c)
+        self._table_log: dict = {}
+        if self.variation is not None:
+            self._table_log = {"base_rgba": [round(float(v), 6) for v in t.rgba],
+                               "rgba": [round(float(v), 6) for v in rgba],
+                               "hue_shift_deg": round(self.variation.table_hue_shift_deg, 4),
+                               "lightness_factor": round(self.variation.table_lightness_factor, 6),
+                               "texture": self._texture_table(body, rgba)}
         # A floor far below catches anything knocked off, so "fell off" is measurable.
         floor = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
         self.floor_id = p.createMultiBody(0, floor, -1, [0, 0, -0.75], physicsClientId=c)
         return body
+
+    def _texture_table(self, body: int, rgba) -> str:
+        """A procedural texture in the table's (varied) colour when the level asks for one
+        (``sim/textures.py``: table_texture, apply_texture); what was done, for the log."""
+        if not self.variation.table_texture:
+            return "none"
+        if not table_texture_available():   # the module is optional: colour only then
+            return "none (sim/textures.py has no table_texture / apply_texture)"
+        from unimanip.sim import textures
+
+        rng = np.random.default_rng([self.seed, zlib.crc32(self.scene.name.encode()), 0x7AB1E])
+        base = np.round(np.asarray(rgba[:3]) * 255).astype(np.uint8)
+        image = textures.table_texture(base, rng)
+        textures.apply_texture(self.client, body, -1, image)
+        return f"procedural {image.shape[1]}x{image.shape[0]}"
 
     def _spread_friction(self, obj: SimObject) -> None:
         """Multiply a movable object's lateral friction by its seeded factor in [1 - s, 1 + s].

@@ -141,6 +141,12 @@ class _Progress:
                       f"[dim]{e.get('explanation', '')}[/]", highlight=False)
 
 
+def _variation_levels() -> tuple[str, ...]:
+    from unimanip.sim.evaluation import VARIATION_LEVELS
+
+    return VARIATION_LEVELS
+
+
 @app.command("run")
 @user_errors
 def run(command: Optional[str] = typer.Argument(
@@ -168,6 +174,11 @@ def run(command: Optional[str] = typer.Argument(
                                             "perception_miss, tight_clearance "
                                             "(comma-separated).",
                                             callback=project_check(_faults)),
+        variation: str = typer.Option("none", help="Seeded variation of the world: none "
+                                      "(default), standard or wide (object sizes and colours, "
+                                      "light, table, camera exposure and white balance; see "
+                                      "docs/variation.md).",
+                                      callback=one_of(_variation_levels, "variation level")),
         as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
         out_dir: Optional[Path] = typer.Option(None, "--out", help="Episode folder (default "
                                                "out/run).", callback=output_folder()),
@@ -204,7 +215,7 @@ def run(command: Optional[str] = typer.Argument(
         brain_kwargs = {k: v for k, v in (("base_url", brain_url), ("model", brain_model)) if v}
     elif brain == "hf" and brain_model:
         brain_kwargs = {"model_path": brain_model}
-    sim_cfg = _config(size)
+    sim_cfg = _config(size).model_copy(update={"variation": variation})
     if fault:
         from unimanip.sim.faults import parse_faults
 
@@ -215,7 +226,9 @@ def run(command: Optional[str] = typer.Argument(
     if not as_json:
         out.print(f"[bold]{command or sc.command}[/] in scene [bold]{sc.name}[/] (seed {seed}, "
                   f"variant {acfg.variant}, brain {brain}, perception {perception}"
-                  + (f", fault {fault}" if fault else "") + ")", highlight=False)
+                  + (f", fault {fault}" if fault else "")
+                  + (f", variation {variation}" if variation != "none" else "") + ")",
+                  highlight=False)
     ep = run_agent_episode(sc, command=command, seed=seed, robot=robot, brain=brain,
                            brain_kwargs=brain_kwargs, perception=perception, variant=variant,
                            sim_config=sim_cfg, agent_config=acfg, out_dir=folder,

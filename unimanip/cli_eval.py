@@ -81,6 +81,12 @@ def _names_in(names, kind: str, upper: bool = False):
     return project_check(validate)
 
 
+def _variation_levels() -> tuple[str, ...]:
+    from unimanip.sim.evaluation import VARIATION_LEVELS
+
+    return VARIATION_LEVELS
+
+
 def _suites(text: str) -> None:
     from unimanip.sim import evaluation
 
@@ -140,6 +146,12 @@ def eval_cmd(
         perturb: bool = typer.Option(True, "--perturb/--no-perturb", help="The standard "
                                      "perturbations: 5 mm wrist-camera calibration error, "
                                      "+-20 % friction spread."),
+        variation: str = typer.Option("standard", help="Seeded variation of each episode's "
+                                      "world: none, standard (object size +-20 %, hue +-8 deg, "
+                                      "lightness +-10 %, light, table colour, camera exposure "
+                                      "and white balance) or wide (about 1.75x); see "
+                                      "docs/variation.md.",
+                                      callback=one_of(_variation_levels, "variation level")),
         memory: bool = typer.Option(False, help="Use the experience memory across episodes "
                                     "(trials become dependent; runs with one worker)."),
         memory_dir: Optional[Path] = typer.Option(None, help="Experience memory folder (default "
@@ -174,7 +186,8 @@ def eval_cmd(
         perception=perception, seed=seed, size=_image_size(size), faults=faults,
         tasks=_list(task) or None, use_memory=memory,
         memory_dir=str(memory_dir or (out_dir / "memory")) if memory else None,
-        episode_dirs=episode_dirs, record_video=video and episode_dirs, perturb=perturb)
+        episode_dirs=episode_dirs, record_video=video and episode_dirs, perturb=perturb,
+        variation=variation)
     jobs, missing = evaluation.build_jobs(spec)
     for s in missing:
         err.print(f"[yellow]suite {s}: no scenes yet; skipped[/] (a suite is the named scenes "
@@ -182,8 +195,8 @@ def eval_cmd(
     if not as_json:
         tasks = len({j["task"] for j in jobs})
         out.print(f"[bold]eval[/] {', '.join(s for s in suites if s not in missing)}: {tasks} tasks, "
-                  f"{len(jobs)} episodes, {workers} worker(s), results in [bold]{out_dir}[/]",
-                  highlight=False)
+                  f"{len(jobs)} episodes, {workers} worker(s), variation {variation}, results in "
+                  f"[bold]{out_dir}[/]", highlight=False)
     t0 = time.perf_counter()
     run = _run_with_progress(evaluation, jobs, out_dir, workers, fresh, retry_crashed, executor)
     crashed = [r for r in run.records if r.get("status") == "crashed"]
@@ -192,10 +205,10 @@ def eval_cmd(
                "episodes_run": run.ran - len(run.errors), "episodes_reused": run.reused,
                "errors": [{"key": e["key"], "error": e["error"]} for e in run.errors],
                "crashed": [{"key": r["key"], "error": r.get("error")} for r in crashed],
-               "missing_suites": missing, "perturbations": evaluation.perturbations(faults, perturb),
+               "missing_suites": missing, "perturbations": evaluation.perturbations(faults, perturb, variation),
                "config": {"brain": brain, "perception": perception, "size": size, "seed": seed,
                           "trials": trials, "faults": faults, "memory": memory,
-                          "perturb": perturb}}
+                          "perturb": perturb, "variation": variation}}
     files = eval_report.write_results(out_dir, summary, run.records)
     tables = eval_report.suite_tables(runs) if runs else []
     (out_dir / "tables.txt").write_text(eval_report.tables_text(tables))
@@ -205,7 +218,7 @@ def eval_cmd(
     if as_json:
         print(json.dumps({k: summary[k] for k in ("runs", "wall_time_s", "episodes_run",
                                                   "episodes_reused", "errors", "crashed", "missing_suites",
-                                                  "perturbations")}, default=str))
+                                                  "perturbations", "config")}, default=str))
     else:
         for t in tables:
             _print_table(t)

@@ -18,12 +18,29 @@
 #                  width   the narrow horizontal extent,
 #                  height  the vertical extent, resting on a table,
 #                  aspect  length / width (1 = round or square in plan).
-#                They cover toy and miniature versions (a robot with a 6 cm gripper
-#                meets mostly those) as well as everyday sizes. The small fruit that
-#                share a colour and a round shape (apple, tomato, strawberry, orange,
-#                grape; pepper, mango, carambola) are told apart by size alone, so
-#                theirs are narrow: typical toy-fruit sizes +-10 % (+-15 % in height).
-#                Edit them for your own objects.
+#                They are written from the world, not from any object table: real
+#                produce from the grade standards (UNECE FFV, Codex, USDA), objects
+#                from common product sizes, and toy versions too (a robot with a 6 cm
+#                gripper meets mostly those; toy play-food is commonly 0.5-0.8 x real,
+#                so a food's lower bounds are half its smallest real size). So they
+#                overlap: a 3-10 cm red sphere may be an apple, a tomato or a
+#                strawberry, and size does not tell those apart. Shape, aspect, colour
+#                (and surface detail, where a cue for it exists) do, or the detector
+#                reports the object as ambiguous between them.
+#                tests/perception/test_priors.py fails if a range is an object-table
+#                entry's extent +-15 %.
+#   source       where the size ranges come from (a standard, a product size, or
+#                "set by hand" with why); every packaged category has one.
+#   accents      optional: the minority surface colours it shows, from what the real
+#                thing looks like (a tomato's green calyx on top, a strawberry's seeds
+#                all over, an apple's stalk): a list of {colours, where (top | end |
+#                side | spread), share [min, max] of its pixels, required (default
+#                false: a tomato may be sold without its calyx)}. A category that lists
+#                accents ([] for a plain surface) is scored against the surface detail
+#                of a whole view (unimanip.perception.surface_cues): a patch of 2 % or
+#                more that is none of its accents, or a required accent not seen,
+#                scales its fit by 0.5. Without the field surface detail says nothing
+#                about the category.
 #   colours      typical colour names (keys of `colours` below), or [any]
 #   other_colours  colours it is sometimes (unripe, another variety), optional
 #   material     organic | plastic | ceramic | wood | wicker | metal | glass | paper
@@ -61,48 +78,51 @@ shapes:
     - [flat_disc, open_top_concave, 0.35]   # a shallow bowl, a deep plate
     - [open_top_concave, box, 0.25]          # a rectangular basket
 
-# Colour names of the detector, and which neighbours its colour naming may confuse
-# (lighting, shading, a multi-coloured surface). Symmetric.
+# Colour names of the detector: unimanip.perception.colour.COLOUR_NAMES (the eleven
+# basic terms of Berlin and Kay, azure and beige, cyan and magenta), each defined by the
+# swatches of the XKCD colour survey (CC0) whose label it heads. How near two names are
+# is not listed: Lexicon.colour_similarity derives it from the survey
+# (colour.name_similarity: CIEDE2000 between the names' focal survey colours under the
+# shading model, half-similar at the survey's 90 % extent of a name; a `similar:` list
+# here would override it). `default` is the floor of a category's colour factor.
 colours:
-  names: [red, orange, yellow, green, blue, azure, purple, pink, brown, beige, white,
-          black, grey]
+  names: [red, orange, yellow, green, cyan, blue, azure, purple, magenta, pink, brown,
+          beige, white, black, grey]
   default: 0.1
-  similar:
-    - [red, orange, 0.45]
-    - [red, pink, 0.45]
-    - [red, purple, 0.3]
-    - [orange, yellow, 0.45]
-    - [orange, brown, 0.35]
-    - [yellow, beige, 0.35]
-    - [yellow, green, 0.3]
-    - [blue, azure, 0.55]
-    - [purple, blue, 0.3]
-    - [purple, black, 0.35]
-    - [pink, purple, 0.35]
-    - [brown, beige, 0.45]
-    - [beige, white, 0.45]
-    - [white, grey, 0.45]
-    - [grey, black, 0.45]
-  # What people call a colour that the detector names differently.
+  # What people call a colour, and the detector's name for it: the name the word's own
+  # XKCD survey swatch gets from the namer ("olive" #6e750e is named green; checked by
+  # tests/perception/test_colour.py). A command word then also accepts that name's near
+  # names when no object of the name itself is seen.
   aliases:
+    gray: grey
+    silver: grey
     light blue: azure
     sky blue: azure
-    cyan: azure
-    turquoise: azure
+    teal: cyan
+    turquoise: cyan
+    aqua: cyan
     violet: purple
-    magenta: pink
-    gray: grey
+    lavender: purple
+    lilac: purple
+    fuchsia: magenta
+    mauve: pink
     cream: beige
     tan: beige
+    khaki: beige
     golden: yellow
     gold: yellow
     navy: blue
+    navy blue: blue
+    indigo: blue
     dark blue: blue
     dark green: green
     light green: green
     lime: green
+    olive: green
     crimson: red
     scarlet: red
+    maroon: red
+    burgundy: red
 
 # How nouns the lists above do not cover are matched by the sentence embedder
 # (all-MiniLM-L6-v2; see unimanip.perception.embedding). A noun's similarity to a
@@ -162,10 +182,20 @@ categories:
   orange:
     roles: [manipulatable]
     shapes: [sphere]
-    size_m: {length: [0.045, 0.055], width: [0.045, 0.055], height: [0.043, 0.057],
-             aspect: [1.0, 1.30]}
+    size_m: {length: [0.026, 0.110], width: [0.026, 0.110], height: [0.024, 0.115],
+             aspect: [1.0, 1.2]}
+    source: >-
+      UNECE FFV-14 / Codex STAN 245-2004 (citrus): oranges sized by diameter, size
+      codes 0-13 = 110 mm down to 53 mm; a round fruit, height ~ diameter; toy
+      play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [orange]
     other_colours: [yellow, green]
+    # The calyx "button" and stem scar at the stem end (green, drying brown); the peel
+    # otherwise one colour, dimpled (shading, not another colour), green when regreened.
+    accents:
+      - {colours: [green, brown], where: [top, end], share: [0.0, 0.05]}
+      - {colours: [yellow, green], where: [side, spread], share: [0.0, 0.4]}
     material: organic
     synonyms: []
     plurals: [oranges]
@@ -176,10 +206,21 @@ categories:
   apple:
     roles: [manipulatable]
     shapes: [sphere]
-    size_m: {length: [0.047, 0.057], width: [0.047, 0.057], height: [0.039, 0.053],
-             aspect: [1.0, 1.30]}
+    size_m: {length: [0.025, 0.100], width: [0.025, 0.100], height: [0.020, 0.100],
+             aspect: [1.0, 1.2]}
+    source: >-
+      UNECE FFV-50 / Codex STAN 299-2010 (apples): minimum diameter 60 mm large-fruit
+      varieties, 50 mm others; large apples reach ~100 mm; height 0.8-1.0 x diameter;
+      toy play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [red, green]
     other_colours: [yellow, orange, pink]
+    # A short brown stalk in its cavity at the top (a stalk ~3 mm x 2 cm seen on a
+    # 6-8 cm fruit: 1-3 % of its outline); bicolour skins (blush, stripes, russet) on
+    # the sides. No green cap, no seeds on the skin.
+    accents:
+      - {colours: [brown, green], where: [top], share: [0.0, 0.03]}
+      - {colours: [green, yellow, orange, pink, brown], where: [side, spread], share: [0.0, 0.5]}
     material: organic
     synonyms: []
     plurals: [apples]
@@ -190,8 +231,13 @@ categories:
   mango:
     roles: [manipulatable]
     shapes: [elongated, sphere]
-    size_m: {length: [0.072, 0.088], width: [0.047, 0.057], height: [0.039, 0.053],
-             aspect: [1.31, 1.85]}
+    size_m: {length: [0.040, 0.250], width: [0.030, 0.120], height: [0.025, 0.100],
+             aspect: [1.1, 2.2]}
+    source: >-
+      Codex STAN 184-1993 (mangoes): sized by mass, 200-925 g; Morton, Fruits of Warm
+      Climates (1987): fruit 6.25-25 cm long, oblong to kidney-shaped, laterally
+      flattened (width ~6-12 cm); toy play-food sets are commonly 0.5-0.8 x real size
+      (no standard found), so the lower bounds are half the smallest real size
     colours: [yellow, orange]
     other_colours: [green, red]
     material: organic
@@ -203,10 +249,23 @@ categories:
   tomato:
     roles: [manipulatable]
     shapes: [sphere]
-    size_m: {length: [0.041, 0.051], width: [0.041, 0.051], height: [0.034, 0.046],
-             aspect: [1.0, 1.30]}
+    size_m: {length: [0.015, 0.110], width: [0.015, 0.110], height: [0.012, 0.090],
+             aspect: [1.0, 1.8]}
+    source: >-
+      UNECE FFV-36 (tomatoes): minimum diameter 35 mm round and ribbed, 30 mm
+      elongated; cherry and cocktail tomatoes exempt (about 15-35 mm); beefsteak ~100
+      mm; oblate, height 0.6-0.9 x diameter; plum tomatoes lying down up to 1.8 long /
+      wide; toy play-food sets are commonly 0.5-0.8 x real size (no standard found),
+      so the lower bounds are half the smallest real size
     colours: [red]
     other_colours: [orange, yellow, green]
+    # Its calyx, five or more green sepals round the stem at the top (when sold with
+    # it: not required), the stem scar, and green or yellow shoulders on a riper-below
+    # fruit. No seeds on the skin.
+    accents:
+      - {colours: [green], where: [top, end], share: [0.02, 0.35]}
+      - {colours: [brown, green], where: [top], share: [0.0, 0.05]}
+      - {colours: [green, yellow, orange], where: [side], share: [0.0, 0.4]}
     material: organic
     synonyms: []
     plurals: [tomatoes]
@@ -216,10 +275,24 @@ categories:
   strawberry:
     roles: [manipulatable]
     shapes: [sphere, elongated]
-    size_m: {length: [0.038, 0.046], width: [0.031, 0.037], height: [0.027, 0.037],
-             aspect: [1.0, 1.42]}
+    size_m: {length: [0.010, 0.070], width: [0.009, 0.060], height: [0.009, 0.060],
+             aspect: [1.0, 1.6]}
+    source: >-
+      UNECE FFV-35 (strawberries): minimum diameter 25 mm Class Extra, 18 mm Classes I
+      and II; large berries ~50-60 mm across and up to ~70 mm long; conical, length /
+      width 1.0-1.5; toy play-food sets are commonly 0.5-0.8 x real size (no standard
+      found), so the lower bounds are half the smallest real size
     colours: [red]
     other_colours: [pink]
+    # Its green calyx (the hull) at the stem end, and the achenes: 150-400 small
+    # "seeds" dotted over the whole surface, yellow to red-brown, on every strawberry
+    # (required); white or pale shoulders on a less ripe berry.
+    accents:
+      - {colours: [green], where: [top, end, side], share: [0.02, 0.35]}
+      - {colours: [yellow, orange, brown, beige], where: [spread], share: [0.005, 0.2],
+         required: true}
+      - {colours: [yellow, orange, brown, beige], where: [top, end], share: [0.0, 0.08]}
+      - {colours: [white, pink, beige, orange], where: [end, top, side], share: [0.0, 0.3]}
     material: organic
     synonyms: []
     plurals: [strawberries]
@@ -229,8 +302,13 @@ categories:
   grape:
     roles: [manipulatable]
     shapes: [sphere]
-    size_m: {length: [0.025, 0.031], width: [0.022, 0.026], height: [0.020, 0.028],
-             aspect: [1.0, 1.34]}
+    size_m: {length: [0.006, 0.035], width: [0.006, 0.032], height: [0.006, 0.032],
+             aspect: [1.0, 1.6]}
+    source: >-
+      table-grape berries 12-32 mm across (large varieties such as Red Globe ~30 mm;
+      Codex STAN 255-2007 sizes bunches, not berries), oval varieties up to ~35 mm
+      long; toy play-food sets are commonly 0.5-0.8 x real size (no standard found),
+      so the lower bounds are half the smallest real size
     colours: [purple, green]
     other_colours: [red, black]
     material: organic
@@ -242,8 +320,13 @@ categories:
   carambola:
     roles: [manipulatable]
     shapes: [elongated, sphere]
-    size_m: {length: [0.081, 0.099], width: [0.047, 0.057], height: [0.043, 0.057],
-             aspect: [1.47, 2.08]}
+    size_m: {length: [0.032, 0.150], width: [0.020, 0.090], height: [0.020, 0.090],
+             aspect: [1.2, 2.5]}
+    source: >-
+      Morton, Fruits of Warm Climates (1987): fruit 6.35-15 cm long, up to 9 cm wide,
+      5 (or 6) longitudinal ridges; Codex STAN 187-1993 sizes it by mass (min 80 g);
+      toy play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [yellow]
     other_colours: [green, orange]
     material: organic
@@ -255,8 +338,13 @@ categories:
   carrot:
     roles: [manipulatable]
     shapes: [elongated]
-    size_m: {length: [0.05, 0.32], width: [0.012, 0.06], height: [0.012, 0.06],
-             aspect: [3.0, 10.0]}
+    size_m: {length: [0.025, 0.300], width: [0.005, 0.050], height: [0.005, 0.050],
+             aspect: [2.5, 15.0]}
+    source: >-
+      UNECE FFV-10 (carrots): minimum diameter 10 mm early and bunched, 20 mm others;
+      lengths 5 cm (baby) to 30 cm (Imperator types), up to ~50 mm across at the
+      shoulder; toy play-food sets are commonly 0.5-0.8 x real size (no standard
+      found), so the lower bounds are half the smallest real size
     colours: [orange]
     other_colours: [yellow, red, purple]
     material: organic
@@ -268,8 +356,13 @@ categories:
   eggplant:
     roles: [manipulatable]
     shapes: [elongated]
-    size_m: {length: [0.06, 0.35], width: [0.03, 0.15], height: [0.03, 0.15],
-             aspect: [1.3, 6.0]}
+    size_m: {length: [0.040, 0.350], width: [0.012, 0.150], height: [0.012, 0.150],
+             aspect: [1.2, 8.0]}
+    source: >-
+      UNECE FFV-05 (aubergines): minimum diameter 40 mm elongated, 70 mm globular;
+      10-30+ cm long; slender Asian types 2.5-4 cm across, 20-30 cm long; toy
+      play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [purple]
     other_colours: [black, white, green]
     material: organic
@@ -281,10 +374,21 @@ categories:
   pepper:
     roles: [manipulatable]
     shapes: [elongated, sphere]
-    size_m: {length: [0.081, 0.099], width: [0.043, 0.053], height: [0.041, 0.055],
-             aspect: [1.59, 2.25]}
+    size_m: {length: [0.025, 0.250], width: [0.012, 0.100], height: [0.012, 0.100],
+             aspect: [1.0, 5.0]}
+    source: >-
+      sweet peppers (UNECE FFV-28 sizes them by diameter): blocky bell peppers 7-10 cm
+      across and 7-12 cm long, pointed types 4-6 cm across and 15-25 cm long, snack
+      peppers 5-8 x 2.5-4 cm; lying on its side; toy play-food sets are commonly
+      0.5-0.8 x real size (no standard found), so the lower bounds are half the
+      smallest real size
     colours: [red, green, yellow]
     other_colours: [orange]
+    # A thick green stem on a green calyx at the stem end; patches of the other
+    # ripening colours (green to yellow, orange and red) on the sides.
+    accents:
+      - {colours: [green, brown], where: [top, end], share: [0.0, 0.35]}
+      - {colours: [green, yellow, orange, red], where: [side, spread], share: [0.0, 0.5]}
     material: organic
     synonyms: [sweet pepper]    # "pepper" here is the vegetable, not the spice
     plurals: [peppers]
@@ -294,8 +398,14 @@ categories:
   banana:
     roles: [manipulatable]
     shapes: [elongated]
-    size_m: {length: [0.09, 0.30], width: [0.025, 0.08], height: [0.02, 0.06],
-             aspect: [2.5, 7.0]}
+    size_m: {length: [0.050, 0.300], width: [0.013, 0.090], height: [0.013, 0.050],
+             aspect: [2.0, 8.0]}
+    source: >-
+      Codex STAN 205-1997 / UNECE FFV-01 (bananas): minimum length 14 cm, minimum
+      grade (thickness) 27 mm, small varieties exempt (~10 cm); typical 15-25 cm, up
+      to ~30 cm, ~45 mm thick; lying, its plan width is thickness + bend; toy
+      play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [yellow]
     other_colours: [green, brown]
     material: organic
@@ -307,8 +417,13 @@ categories:
   cucumber:
     roles: [manipulatable]
     shapes: [elongated]
-    size_m: {length: [0.09, 0.40], width: [0.025, 0.08], height: [0.025, 0.08],
-             aspect: [2.5, 7.0]}
+    size_m: {length: [0.025, 0.400], width: [0.012, 0.060], height: [0.012, 0.060],
+             aspect: [2.0, 10.0]}
+    source: >-
+      UNECE FFV-15 (cucumbers): field-grown and mini cucumbers, gherkins 5-12 cm, mini
+      12-15 cm, slicing 20-30 cm, long English up to ~40 cm; 2.5-6 cm across; toy
+      play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [green]
     other_colours: [yellow]
     material: organic
@@ -324,6 +439,11 @@ categories:
     shapes: [box]
     size_m: {length: [0.015, 0.10], width: [0.015, 0.10], height: [0.015, 0.10],
              aspect: [1.0, 1.3]}
+    source: >-
+      toy and game cubes: dice 16 mm (casino dice 19 mm), Froebel's Gift 3 cubes 1 in
+      = 25.4 mm, ABC blocks commonly 1.75 in = 44 mm, Rubik's Cube 57 mm, soft foam
+      blocks ~10 cm; aspect up to 1.3 is an allowance for a one-view footprint, set by
+      hand
     footprint: rectangular
     colours: [any]
     material: wood
@@ -338,8 +458,13 @@ categories:
   plate:
     roles: [container, support]
     shapes: [flat_disc]
-    size_m: {length: [0.10, 0.35], width: [0.10, 0.35], height: [0.008, 0.05],
+    size_m: {length: [0.10, 0.33], width: [0.10, 0.33], height: [0.008, 0.05],
              aspect: [1.0, 1.5]}
+    source: >-
+      common dinnerware: dinner plates 10-12 in (25-30.5 cm), salad and dessert plates
+      7-9 in (18-23 cm), bread plates 6 in (15 cm), espresso saucers ~11 cm, chargers
+      13 in (33 cm); 1-3 cm tall, deep pasta plates up to ~5 cm; toy dishes about 10
+      cm (no standard found)
     footprint: round
     colours: [any]
     material: plastic
@@ -352,8 +477,12 @@ categories:
   bowl:
     roles: [container]
     shapes: [open_top_concave]
-    size_m: {length: [0.08, 0.32], width: [0.08, 0.32], height: [0.035, 0.16],
+    size_m: {length: [0.07, 0.32], width: [0.07, 0.32], height: [0.03, 0.14],
              aspect: [1.0, 1.3]}
+    source: >-
+      common dinnerware: condiment bowls and ramekins ~7-9 cm, dessert bowls 10-12 cm,
+      cereal and soup bowls 15-18 cm (6-7 in), serving bowls 25-30 cm; 3-12 cm deep;
+      toy bowls 8-12 cm (no standard found)
     footprint: round
     colours: [any]
     material: plastic
@@ -366,8 +495,11 @@ categories:
   basket:
     roles: [container]
     shapes: [open_top_concave, box, elongated]   # elongated: a strip of it at the image edge
-    size_m: {length: [0.14, 0.60], width: [0.10, 0.45], height: [0.05, 0.40],
+    size_m: {length: [0.12, 0.60], width: [0.10, 0.45], height: [0.05, 0.40],
              aspect: [1.0, 2.2]}
+    source: >-
+      woven baskets: US pint berry baskets ~11 cm square, bread baskets 20-30 cm,
+      shopping and picnic baskets 40-50 x 30 x 25 cm, storage baskets up to ~60 cm
     colours: [brown, beige]
     other_colours: [any]
     material: wicker
@@ -383,6 +515,9 @@ categories:
     shapes: [open_top_concave, box, elongated]
     size_m: {length: [0.12, 0.60], width: [0.06, 0.45], height: [0.04, 0.60],
              aspect: [1.0, 3.5]}
+    source: >-
+      open storage and waste bins: drawer organisers 15-25 x 8-15 cm, desk bins and
+      wastebaskets 25-35 cm, kitchen and recycling bins 40-60 cm tall
     footprint: rectangular
     colours: [any]
     material: plastic
@@ -399,8 +534,12 @@ categories:
     # whose open mouth reads as an open top from above.
     roles: [manipulatable]
     shapes: [elongated, open_top_concave]
-    size_m: {length: [0.035, 0.32], width: [0.03, 0.10], height: [0.03, 0.32],
+    size_m: {length: [0.03, 0.33], width: [0.03, 0.10], height: [0.03, 0.33],
              aspect: [1.0, 6.0]}
+    source: >-
+      PET drink bottles: 50 ml minis ~3 x 10 cm, 250-330 ml ~5.5 x 15-18 cm, 500 ml
+      ~6.5 x 21 cm, 1.5 l ~9 x 32 cm; standing its height is the length, lying its
+      length
     colours: [azure, white, grey]
     other_colours: [any]
     material: plastic
@@ -412,8 +551,12 @@ categories:
   battery:
     roles: [manipulatable]
     shapes: [box, elongated]
-    size_m: {length: [0.03, 0.075], width: [0.013, 0.035], height: [0.013, 0.035],
-             aspect: [1.4, 5.0]}
+    size_m: {length: [0.044, 0.062], width: [0.0105, 0.035], height: [0.0105, 0.035],
+             aspect: [1.8, 4.3]}
+    source: >-
+      IEC 60086-2 cell sizes: AAA (R03) 10.5 x 44.5 mm, AA (R6) 14.5 x 50.5 mm, C
+      (R14) 26.2 x 50 mm, D (R20) 34.2 x 61.5 mm, 9 V (6LR61) 48.5 x 26.5 x 17.5 mm,
+      lying down
     colours: [any]
     material: plastic
     synonyms: []
@@ -424,14 +567,18 @@ categories:
       - hazardous waste that is recycled separately
 
   # ---------------------------------------------------------------- breads
-  # Toy breads are told apart by size, like the small fruit: a roll is small and
-  # roundish, a loaf long, a bun or a slice of bread in between (toy sizes +-10 %;
-  # edit them for real bread).
+  # Breads overlap in size as real ones do (a big roll is a small bun); a loaf is
+  # the long one. Where shape and size do not separate them the detector says so.
   bread:
     roles: [manipulatable]
     shapes: [sphere, elongated, box]
-    size_m: {length: [0.082, 0.11], width: [0.045, 0.075], height: [0.02, 0.06],
-             aspect: [1.45, 2.0]}
+    size_m: {length: [0.045, 0.16], width: [0.04, 0.13], height: [0.01, 0.07],
+             aspect: [1.0, 3.2]}
+    source: >-
+      baked goods: hamburger buns 9-11 cm across and 4-6 cm tall, hot-dog buns ~15 x 5
+      x 4 cm, sandwich-bread slices 10-13 x 10-12 x 1-1.5 cm; toy play-food sets are
+      commonly 0.5-0.8 x real size (no standard found), so the lower bounds are half
+      the smallest real size
     colours: [brown, beige]
     other_colours: [orange, yellow, white]
     material: organic
@@ -443,8 +590,12 @@ categories:
   bread roll:
     roles: [manipulatable]
     shapes: [sphere, elongated]
-    size_m: {length: [0.055, 0.082], width: [0.04, 0.065], height: [0.03, 0.06],
-             aspect: [1.0, 1.6]}
+    size_m: {length: [0.025, 0.11], width: [0.025, 0.10], height: [0.015, 0.07],
+             aspect: [1.0, 1.8]}
+    source: >-
+      bread rolls: dinner rolls 5-8 cm across, kaiser rolls ~10 cm, 3-6 cm tall, oval
+      rolls up to 1.8 long / wide; toy play-food sets are commonly 0.5-0.8 x real size
+      (no standard found), so the lower bounds are half the smallest real size
     colours: [beige, brown]
     other_colours: [orange, yellow, white]
     material: organic
@@ -456,8 +607,13 @@ categories:
   loaf:
     roles: [manipulatable]
     shapes: [elongated, box]
-    size_m: {length: [0.11, 0.16], width: [0.045, 0.07], height: [0.04, 0.07],
-             aspect: [1.9, 3.2]}
+    size_m: {length: [0.10, 0.65], width: [0.025, 0.13], height: [0.02, 0.13],
+             aspect: [1.6, 13.0]}
+    source: >-
+      loaves: pan loaves from 1 lb and 2 lb tins (8.5 x 4.5 in = 22 x 11 cm, 9 x 5 in
+      = 23 x 13 cm), batards ~30 cm, baguettes 55-65 cm long and 5-6 cm across; toy
+      play-food sets are commonly 0.5-0.8 x real size (no standard found), so the
+      lower bounds are half the smallest real size
     colours: [brown, beige]
     other_colours: [orange, yellow, white]
     material: organic
@@ -474,8 +630,12 @@ categories:
   cabinet:
     roles: [articulated]
     shapes: [box, elongated, open_top_concave]   # open_top: the drawer pulled out
-    size_m: {length: [0.18, 0.9], width: [0.10, 0.9], height: [0.10, 0.9],
+    size_m: {length: [0.15, 1.2], width: [0.10, 0.60], height: [0.10, 1.3],
              aspect: [1.0, 4.0]}
+    source: >-
+      drawer units: desktop drawer organisers 15-35 cm wide and from ~10 cm tall (one
+      drawer), nightstands 40-60 cm wide and tall, chests of drawers up to ~1.2 m wide
+      and ~1.3 m tall, 40-60 cm deep
     footprint: rectangular
     colours: [beige, white, grey]
     other_colours: [any]
@@ -490,8 +650,12 @@ categories:
     # its housing.
     roles: [fixture]
     shapes: [flat_disc, box]
-    size_m: {length: [0.015, 0.07], width: [0.015, 0.07], height: [0.004, 0.06],
+    size_m: {length: [0.015, 0.12], width: [0.015, 0.12], height: [0.004, 0.08],
              aspect: [1.0, 1.2]}
+    source: >-
+      push buttons: IEC 60947-5-1 22 mm panel operators (bezels ~30-40 mm), arcade
+      buttons 24 and 30 mm, mushroom emergency-stop heads ~40 mm, big dome buttons and
+      their housings ~6-12 cm
     footprint: round
     colours: [any]
     material: plastic
@@ -511,8 +675,11 @@ categories:
   ring:
     roles: [manipulatable]
     shapes: [open_top_concave]   # its open middle reads as a hollow from above
-    size_m: {length: [0.03, 0.10], width: [0.03, 0.10], height: [0.005, 0.04],
+    size_m: {length: [0.03, 0.13], width: [0.03, 0.13], height: [0.006, 0.04],
              aspect: [1.0, 1.25]}
+    source: >-
+      ring-stacker toys (wooden and plastic; no standard found): rings ~3-13 cm across
+      and 1-3 cm thick
     footprint: round
     colours: [any]
     material: wood
@@ -526,8 +693,11 @@ categories:
     # own box (its top is where things are put) with the pole as its part.
     roles: [support]
     shapes: [flat_disc, box]
-    size_m: {length: [0.12, 0.60], width: [0.06, 0.40], height: [0.04, 0.30],
+    size_m: {length: [0.08, 0.60], width: [0.05, 0.40], height: [0.03, 0.30],
              aspect: [1.0, 5.0]}
+    source: >-
+      ring-stacker and peg toys (no standard found): bases ~8-25 cm, peg boards up to
+      ~60 cm, poles 8-20 cm tall
     footprint: rectangular
     colours: [any]
     material: wood
@@ -537,3 +707,80 @@ categories:
     context:
       - a base with a peg that rings are stacked on
       - a stacking toy's board
+
+  # ---------------------------------------------------------------- places to put things
+  # What the rebuilt benchmark suites put things into or onto besides bowls and plates
+  # (VIMA-Bench's frame, pallet and pan; CLIPort's brown box), in their everyday and
+  # miniature sizes. A frame is granted only where its open middle is seen (as a ring's
+  # hole: unimanip.perception.rings), otherwise its next-best category.
+  frame:
+    roles: [container, support]
+    shapes: [flat_disc]   # bars around an open middle, low and wide
+    size_m: {length: [0.08, 0.50], width: [0.08, 0.50], height: [0.003, 0.04],
+             aspect: [1.0, 1.6]}
+    source: >-
+      photo and picture frames for the standard print sizes 10 x 15 cm (4 x 6 in) to
+      30 x 40 cm with 1-5 cm mouldings, 0.5-3 cm thick lying flat; VIMA-Bench's frame
+      (zone.urdf) a 22.5 cm square outline; aspect 4 x 6 in plus border about 1.4
+    footprint: rectangular
+    colours: [any]
+    material: wood
+    synonyms: [square]   # VIMA-Bench's name for its square outline (square-template-allsides)
+    plurals: [frames]
+    description: a square outline lying flat around an empty middle
+    context:
+      - a target zone marked out where things are put
+  serving tray:
+    roles: [container, support]
+    shapes: [flat_disc, open_top_concave]   # low, with a rim all round
+    size_m: {length: [0.10, 0.55], width: [0.08, 0.40], height: [0.01, 0.05],
+             aspect: [1.0, 2.0]}
+    source: >-
+      bakery sheet pans: half sheet 18 x 13 in (46 x 33 cm), quarter sheet 13 x 9 in
+      (33 x 23 cm), eighth sheet 9 x 6.5 in (23 x 16.5 cm), rims about 1 in (2.5 cm);
+      serving trays 30-50 cm with 1-4 cm rims; doll-house and toy ones ~10 cm (no
+      standard found)
+    footprint: rectangular
+    colours: [any]
+    material: plastic
+    synonyms: [salver]
+    plurals: [serving trays]
+    description: a flat rectangular sheet with a low rim all round for carrying food and drinks
+    context:
+      - a shallow flat carrier with raised edges
+  pallet:
+    roles: [support, container]
+    shapes: [box, flat_disc]   # a flat solid top, no rim
+    size_m: {length: [0.08, 0.40], width: [0.06, 0.35], height: [0.01, 0.05],
+             aspect: [1.0, 1.6]}
+    source: >-
+      the EUR pallet 1200 x 800 x 144 mm (EN 13698-1) and the GMA pallet 48 x 40 in at
+      the 1:4-1:12 scales of miniature, model and display pallets (a tabletop robot
+      meets those, not the 1.2 m ones)
+    footprint: rectangular
+    colours: [brown, beige]
+    other_colours: [any]
+    material: wood
+    synonyms: []
+    plurals: [pallets]
+    description: a low flat wooden pallet, a platform that goods are stacked on
+    context:
+      - a flat wooden platform for loading and shipping goods
+  pan:
+    roles: [container]
+    shapes: [flat_disc, open_top_concave]   # a shallow round vessel with steep low walls
+    size_m: {length: [0.10, 0.55], width: [0.10, 0.32], height: [0.015, 0.08],
+             aspect: [1.0, 2.2]}
+    source: >-
+      frying pans and skillets of 8, 10 and 12 in (20, 25, 30 cm) across the rim,
+      4-6 cm deep, the handle adding 15-25 cm; toy pans 10-15 cm (no standard found)
+    footprint: round   # its body; a handle in view makes the outline oval, in between
+    # Most are black or steel grey, but enamelled ones come in any colour, and a grey
+    # or white bowl must not read as a pan for its colour alone.
+    colours: [any]
+    material: metal
+    synonyms: [skillet]
+    plurals: [pans]
+    description: a round shallow frying pan with a long handle, for cooking
+    context:
+      - cookware for frying on a stove

@@ -267,15 +267,16 @@ def test_what_the_hand_holds_is_the_one_meant(blocks_and_bowls):
 
 
 def test_a_colour_set_whose_members_differ_in_hue_is_asked_about():
-    """Two blocks the namer calls "azure", one cyan and one blue: "the cyan blocks" must
-    not take both -- the measured hues are 30+ degrees apart."""
+    """Two blocks the namer calls "azure", one cyan and one blue: "the light blue blocks"
+    must not take both -- the measured hues are 30+ degrees apart. ("cyan" is a colour
+    name of its own now, not a near name of azure, so the command says "light blue".)"""
     g = _scene([("cube", "azure", (0.40, 0.20), 0.04, M), ("cube", "azure", (0.45, 0.0), 0.04, M),
                 ("bowl", "green", (0.55, -0.15), 0.14, C)])
     cyan, blue = (118, 183, 178), (78, 121, 200)
     for node, rgb in zip(g.nodes(category="cube"), (cyan, blue)):
         node.physical.rgb = np.array(rgb, dtype=float)
-    plan = _plan("put the cyan blocks in the green bowl", g)
+    plan = _plan("put the light blue blocks in the green bowl", g)
     assert not plan.ops and "ambiguous" in plan.refusal and "hue" in plan.refusal
     for node in g.nodes(category="cube"):
         node.physical.rgb = np.array(cyan, dtype=float)
-    assert len(_pairs(_plan("put the cyan blocks in the green bowl", g))) == 2
+    assert len(_pairs(_plan("put the light blue blocks in the green bowl", g))) == 2

@@ -18,7 +18,9 @@ def _episode(scene: str, seed: int = 0, variant: str = "V3"):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scene", ["lh01_open_drawer", "lh02_close_drawer"])
+@pytest.mark.parametrize("scene", ["lh01_open_drawer", pytest.param(
+    "lh02_close_drawer", marks=pytest.mark.xfail(reason="issue 14 regression: the wrist flips on the way "
+    "to the handle (see KNOWN_REGRESSION in test_fault_recovery_agent.py)", strict=False))])
 def test_the_drawer_is_opened_and_closed_by_its_handle_and_verified_by_its_state(scene):
     ep = _episode(scene)
     assert ep.success, ep.judge

@@ -201,6 +201,18 @@ positives:
   post: peg board
   rod: peg board
 
+  # ---- fifth list: the external suites' containers (frame, serving tray, pallet, pan),
+  # written when the categories were added, before they were measured; nothing was tuned
+  # on it ("tray" moved here from the hard negatives: it is a category now)
+  picture frame: frame
+  tray: serving tray
+  platter: serving tray
+  skid: pallet
+  wooden pallet: pallet
+  frypan: pan
+  saucepan: pan
+  wok: pan
+
 rare:
   bureau: cabinet
   credenza: cabinet
@@ -246,4 +258,4 @@ negatives: [helicopter, laptop, shoe, car, chair, dog, hammer, book, phone, guit
 # not one. The embedder maps most of them onto the nearest category (a pear is an
 # apple to it); listed to document that, not asserted.
 hard_negatives: [lemon, lime, peach, pear, potato, onion, watermelon, pineapple, zucchini,
-                 courgette, kumquat, cup, mug, fork, knife, table, tray, spoon, jar, can, cake]
+                 courgette, kumquat, cup, mug, fork, knife, table, spoon, jar, can, cake]

@@ -295,3 +295,101 @@ def test_unseen_nouns_resolve_through_the_embedder(scene, lex):
     assert not isinstance(r, Match) or r.seen.category == "orange"
     r = resolve("the laptop", scene, lex)
     assert isinstance(r, NotFound) and "not a kind of object I know" in r.why
+
+
+# --------------------------------------------------------------------------- look-alikes
+
+RED_FRUIT = ("apple", "tomato", "strawberry")
+
+
+def _alike(id_, label, x, y, candidates=RED_FRUIT, colour="red", conf=0.5):
+    """An object the detector could not tell from its look-alikes (``candidates``)."""
+    return Seen(id_, label, conf, colour, np.array([x, y, 0.025]),
+                np.array([0.05, 0.05, 0.045]), candidates=candidates)
+
+
+def test_look_alikes_the_detector_cannot_separate_are_ambiguous(lex):
+    # Two red spheres, both "apple, tomato or strawberry": "the tomato" is a question,
+    # not the one whose label the tie favoured -- even with a position word.
+    a = _alike("apple_1", "apple", 0.40, 0.10)
+    b = _alike("apple_2", "apple", 0.40, -0.10)
+    orange = _seen("orange_1", "orange", "orange", 0.5, 0.0)
+    for text in ("the tomato", "the apple", "the left tomato", "the strawberry on the right"):
+        r = resolve(text, [a, b, orange], lex, use_embedder=False)
+        assert isinstance(r, Ambiguous), (text, r.message)
+        assert {c.id for c in r.candidates} == {"apple_1", "apple_2"}
+        assert "apple or tomato or strawberry" in r.why
+    assert _match("the orange", [a, b, orange], lex).seen.id == "orange_1"
+
+
+def test_the_tomato_resolves_to_the_tomato_when_the_cues_separate_them(lex):
+    tomato = _seen("tomato_1", "tomato", "red", 0.40, 0.10)
+    apple = _seen("apple_1", "apple", "red", 0.40, -0.10)
+    assert _match("the tomato", [tomato, apple], lex).seen.id == "tomato_1"
+    assert _match("the apple", [tomato, apple], lex).seen.id == "apple_1"
+    # One object it is sure of beats one that only may be a tomato.
+    maybe = _alike("apple_2", "apple", 0.40, -0.10)
+    assert _match("the tomato", [tomato, maybe], lex).seen.id == "tomato_1"
+
+
+def test_the_only_object_that_may_be_it_is_the_one_and_says_so(lex):
+    a = _alike("apple_1", "apple", 0.40, 0.10)
+    plate = _seen("plate_1", "plate", "yellow", 0.4, -0.1, 0.01, PLATE)
+    r = _match("the strawberry", [a, plate], lex)
+    assert r.seen.id == "apple_1" and "may be the strawberry" in r.reason
+    # ... but not one that cannot be: a purple grape is no strawberry.
+    grape = _seen("grape_1", "grape", "purple", 0.4, 0.1, ext=(0.025, 0.024, 0.024))
+    assert isinstance(resolve("the strawberry", [grape, plate], lex, use_embedder=False),
+                      NotFound)
+
+
+def test_a_sure_label_of_another_colour_does_not_hide_a_look_alike(lex):
+    # "the green plate": the green plate could also be a tray, the blue one is sure.
+    sure_blue = _seen("plate_1", "plate", "blue", 0.4, 0.1, 0.01, PLATE)
+    maybe_green = Seen("plate_2", "plate", 0.4, "green", np.array([0.4, -0.1, 0.01]),
+                       np.array(PLATE), candidates=("plate", "serving tray"))
+    assert _match("the green plate", [sure_blue, maybe_green], lex).seen.id == "plate_2"
+
+
+def test_a_group_word_counts_what_may_be_in_the_group(lex):
+    from unimanip.perception.query import select
+
+    a = _alike("cube_1", "cube", 0.40, 0.10, candidates=("cube", "button"), colour="red")
+    s = select("the fruit", [a, _alike("apple_1", "apple", 0.4, -0.1)], lex)
+    if isinstance(s, NotFound) and "not a kind" in s.why:
+        pytest.skip("no category groups without WordNet")
+    assert [c.id for c in s.items] == ["apple_1"]
+
+
+def test_confident_wrong_is_a_unique_answer_naming_another_object():
+    from unimanip.memory.sosg import SOSG
+    from unimanip.perception.grounding import Grounding, verdict
+
+    g = SOSG()
+    apple = g.add_node("apple", np.eye(4), (0.05, 0.05, 0.05))
+    tomato = g.add_node("tomato", np.eye(4), (0.05, 0.05, 0.05))
+    is_tomato = lambda n: n.id == tomato.id   # noqa: E731
+    assert verdict(Grounding("the tomato", "unique", tomato), is_tomato) == "right"
+    assert verdict(Grounding("the tomato", "unique", apple), is_tomato) == "confident_wrong"
+    assert verdict(Grounding("the tomato", "ambiguous", candidates=[apple, tomato]),
+                   is_tomato) == "hedged"
+    assert verdict(Grounding("the tomatoes", "ambiguous"), is_tomato, referents=2) == "right"
+    assert verdict(Grounding("the tomato", "unique", tomato), is_tomato,
+                   referents=2) == "confident_wrong"
+
+
+def test_which_look_alike_is_meant_is_decided_by_the_same_ratio(lex):
+    # A red sphere with a calyx (tomato 1.0, could be a bell pepper 0.85) and a yellow
+    # carambola that might be a yellow tomato (0.6): "the tomato" is the red one.
+    tomato = Seen("tomato_1", "tomato", 0.5, "red", np.array([0.35, -0.06, 0.02]),
+                  np.array([0.045, 0.045, 0.04]), candidates=("tomato", "pepper"),
+                  candidate_scores=(1.0, 0.85))
+    star = Seen("mango_1", "mango", 0.3, "yellow", np.array([0.38, -0.18, 0.025]),
+                np.array([0.086, 0.051, 0.049]),
+                candidates=("mango", "carambola", "pepper", "tomato"),
+                candidate_scores=(0.85, 0.85, 0.85, 0.6))
+    r = _match("the tomato", [tomato, star], lex)
+    assert r.seen.id == "tomato_1" and "may be the tomato" in r.reason
+    # ... and between equally likely ones it stays a question.
+    r = resolve("the pepper", [tomato, star], lex, use_embedder=False)
+    assert isinstance(r, Ambiguous) and len(r.candidates) == 2

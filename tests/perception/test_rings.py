@@ -244,14 +244,54 @@ def test_a_ring_threaded_on_the_pole_is_still_a_ring_and_on_the_board():
         assert np.linalg.norm(pole.pose[:2, 3] - pole_axis[:2]) < 0.003
 
 
-def test_a_shallow_bowl_whose_floor_is_its_own_colour_is_no_ring():
-    """A 12 cm bowl 3 cm deep: its thin floor lies as low as the table seen through a
-    ring; what tells them apart is the colour of that middle."""
+def _table_around(centre=(0.3, 0.1), inner=0.0, outer=0.08, z=0.0):
+    """What a view sees just outside an object: the surface at ``z`` between ``inner``
+    and ``outer`` from the centre."""
+    c = np.asarray(centre)
+    xy = _grid(c[0] - outer, c[0] + outer, c[1] - outer, c[1] + outer)
+    r = np.linalg.norm(xy - c, axis=1)
+    xy = xy[(r > inner) & (r <= outer)]
+    return np.column_stack([xy, np.full(len(xy), z)])
+
+
+@pytest.mark.parametrize("floor_m", [0.003, 0.004, 0.008])
+def test_a_shallow_bowl_whose_floor_stands_above_the_table_is_no_ring(floor_m):
+    """A 12 cm bowl 3 cm deep: its thin floor lies as low as the bowl's lowest visible
+    point, as the table seen through a ring would; but it stands its floor thickness
+    above the table seen around the bowl, whatever its colour."""
     band = _ring_cloud(outer=0.06, inner=0.045, height=0.03)
     r = np.linalg.norm(band[:, :2] - [0.3, 0.1], axis=1)
     band = band[r >= 0.045]
-    seen = _around_a_middle(0.002, 0.045, 0.002, hole=0.045)
-    red, shaded_red, beige = (200, 40, 40), (150, 28, 30), (225, 210, 180)
-    band_rgb = np.tile(red, (len(band), 1))
-    assert ring_hole(band, 0.0, 0.03, seen, band_rgb, np.tile(beige, (len(seen), 1))) is not None
-    assert ring_hole(band, 0.0, 0.03, seen, band_rgb, np.tile(shaded_red, (len(seen), 1))) is None
+    floor = _around_a_middle(floor_m, 0.045, floor_m, hole=0.045)
+    bowl = np.vstack([band, floor])
+    # the bowl's support, as the cluster gives it, is its floor (its lowest point)
+    around = _table_around(inner=0.061, z=0.0)
+    assert ring_hole(bowl, floor_m, 0.03, floor) is not None     # without the surroundings
+    assert ring_hole(bowl, floor_m, 0.03, floor, around) is None
+
+
+def test_a_ring_whose_hole_shows_the_table_it_lies_on_is_a_ring():
+    ring = _ring_cloud()                         # its middle: the table at z 0
+    around = _table_around(inner=0.027, z=0.0)
+    hole = ring_hole(ring, 0.0, 0.022, ring, around)
+    assert hole is not None
+    # on a board 15 mm up, the hole shows the board, and so does what is around
+    on_board = _ring_cloud(z0=0.015)
+    board = _table_around(inner=0.027, outer=0.045, z=0.015)
+    table = _table_around(inner=0.027, outer=0.045, z=0.0)
+    table = table[table[:, 0] > 0.335]     # near the board's edge: the table beyond it
+    assert ring_hole(on_board, 0.015, 0.037, on_board, np.vstack([board, table])) is not None
+
+
+def test_a_frame_is_a_closed_band_around_the_table():
+    """A 16 cm square outline of 2 cm bars, 1 cm high: its open middle is the table."""
+    xy = _grid(0.22, 0.38, 0.02, 0.18)
+    local = np.abs(xy - [0.3, 0.1])
+    bars = np.max(local, axis=1) >= 0.06
+    z = np.where(bars, 0.01, 0.0)
+    frame = np.column_stack([xy, z])
+    around = _table_around(inner=0.115, outer=0.14, z=0.0)
+    assert ring_hole(frame, 0.0, 0.01, frame, around) is not None
+    tray = frame.copy()
+    tray[~bars, 2] = 0.004                       # a floor inside: a tray, not a frame
+    assert ring_hole(tray, 0.0, 0.01, tray, around) is None

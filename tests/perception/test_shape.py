@@ -128,3 +128,49 @@ def test_too_few_points_fall_back_to_sphere_without_crashing():
     pts = np.array([[0.4, 0.0, 0.01], [0.41, 0.0, 0.02], [0.4, 0.01, 0.015]])
     shape, scores = classify_shape(pts, object_geometry(pts))
     assert shape in SHAPES and set(scores) == set(SHAPES)
+
+
+# --------------------------------------------------------------------------- containers
+
+@pytest.mark.parametrize("what, make, expected", [
+    ("a 12 cm bowl 3 cm deep (CLIPort's): deep for its width, not a plate",
+     lambda: _bowl(rim_r=0.06, floor_r=0.04, floor_z=0.004, top=0.03), "open_top_concave"),
+    ("a 10 cm bowl 3.5 cm deep", lambda: _bowl(rim_r=0.05, floor_r=0.035, floor_z=0.004,
+                                              top=0.035), "open_top_concave"),
+    ("a 25 cm bowl 8 cm deep", lambda: _bowl(rim_r=0.125, floor_r=0.07, top=0.08),
+     "open_top_concave"),
+    ("a 26 cm dinner plate 2.5 cm tall", lambda: _plate(rim_r=0.13, floor_r=0.095, top=0.025),
+     "flat_disc"),
+    ("a 26 x 18 cm tray with a 2.5 cm rim", lambda: _basket(L=0.26, W=0.18, H=0.025, wall=0.004,
+                                                           floor_z=0.004), "flat_disc"),
+])
+def test_shallow_containers(what, make, expected):
+    pts = make()
+    geom = object_geometry(pts, table_z_m=0.0)
+    shape, scores = classify_shape(pts, geom)
+    assert shape == expected, (what, shape, shape_features(pts, geom))
+    assert scores[expected] == max(scores.values()), (what, scores)
+
+
+def _slab(L=0.19, W=0.16, H=0.025, yaw=0.3):
+    return _height_map(lambda s, t: np.full(s.shape, H), L / 2, W / 2, yaw=yaw)
+
+
+def test_a_flat_slab_is_a_box_and_a_plate_stays_a_disc():
+    """A pallet's top is flat and full (no rim): a flat box, not a plate-like disc."""
+    pts = _slab()
+    geom = object_geometry(pts, table_z_m=0.0)
+    shape, scores = classify_shape(pts, geom)
+    assert shape == "box", shape_features(pts, geom)
+    assert scores["box"] > scores["flat_disc"]
+
+
+def test_an_open_box_whose_floor_is_not_seen_is_open_top():
+    """A brown box's thin floor taken with the table: only its walls are left, and the
+    view sees through its middle to the support -- open on top, not an unknown middle."""
+    box = _basket(L=0.21, W=0.15, H=0.05, wall=0.004, floor_z=0.004)
+    walls = box[box[:, 2] > 0.01]
+    geom = object_geometry(walls, table_z_m=0.0)
+    assert classify_shape(walls, geom)[0] == "open_top_concave", shape_features(walls, geom)
+    cube = _cube()
+    assert classify_shape(cube, object_geometry(cube, table_z_m=0.0))[0] == "box"

@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 from unimanip.errors import SceneError
+from unimanip.sim.textures import visual_rgba
 from unimanip.sim.objects import (
     DEFAULT_LIBRARY_PATH,
     MAX_GRASP_WIDTH_M,
@@ -288,7 +289,7 @@ def test_spawns_resting_and_settles(world, name):
     assert abs(end[2] - start[2]) < 0.001, "spawned off its resting height"
     assert np.linalg.norm(end[:2] - start[:2]) < 0.003, "moved while settling"
     rgba = p.getVisualShapeData(body, physicsClientId=world)[0][7]
-    assert rgba == pytest.approx(spec.rgba)
+    assert rgba == pytest.approx(visual_rgba(spec))   # white when the colour is a texture
 
 
 @pytest.mark.parametrize("name", ROUND)
