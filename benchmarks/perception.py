@@ -20,8 +20,9 @@ as the suite's own words name it ("the cyan bowl", "the red block": its colour w
 kind). A phrase's *referents* are the true objects it names (same library entry on a
 named scene; same colour word and kind on an external one). A phrase is
 
-* **right** when it names one object and resolves "unique" to a node whose nearest true
-  object is that one (within 5 cm), or names several and resolves "ambiguous";
+* **right** when it names one object and resolves "unique" to a node that is that object
+  (the node's centre inside the object's footprint, else its nearest true centre within
+  5 cm), or names several and resolves "ambiguous";
 * **confident-wrong** when it resolves "unique" to a node of another object, or to one
   of several equal referents (a guess the robot would act on);
 * otherwise **hedged** (ambiguous or not found where one object was meant): safe, but a
@@ -117,6 +118,15 @@ def _episode(args) -> dict:
            "nodes": len(sosg)}
 
     def nearest_true(p):
+        """The true object a node at ``p`` is: of those whose footprint (box in the
+        plane, 1 cm margin) holds ``p`` -- a cabinet's node sits where its front was
+        seen, not at its box's centre -- the one with the nearest centre in 3-D (a block
+        on a plate, the plate under it), else the nearest centre in the plane; and the
+        distance (0 inside a footprint)."""
+        inside = [t for t in truth.values()
+                  if np.all(np.abs(p[:2] - t.centre_m[:2]) <= t.extents_m[:2] / 2 + 0.01)]
+        if inside:
+            return min(inside, key=lambda t: float(np.linalg.norm(t.centre_m - p))), 0.0
         best = min(truth.values(), key=lambda t: np.linalg.norm(t.centre_m[:2] - p[:2]))
         return best, float(np.linalg.norm(best.centre_m[:2] - p[:2]))
 

@@ -58,7 +58,7 @@ def seen_of(node: Node) -> Seen:
     colour = node.physical.colour if node.physical.colour not in ("", "unknown") else None
     cands = of_node(node)
     return Seen(node.id, node.category, node.confidence, colour, node.position_m,
-                node.kinematic.extents_m, rgb=node.physical.rgb,
+                node.kinematic.extents_m, rgb=node.physical.rgb, shape=node.physical.shape or "",
                 candidates=cands.categories if cands is not None and cands.ambiguous else (),
                 candidate_scores=tuple(s for _, s in cands.scores)
                 if cands is not None and cands.ambiguous else ())

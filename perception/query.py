@@ -154,6 +154,8 @@ class Seen:
     candidate_scores: tuple[float, ...] = ()
     """The detector's likelihood of each of ``candidates`` (same order), or empty when
     it gave none (then they count as equal)."""
+    shape: str = ""
+    """The shape class seen (``"box"``, ``"sphere"``, ...), or empty when unknown."""
 
     def __post_init__(self) -> None:
         self.candidates = tuple(self.candidates)
@@ -679,6 +681,15 @@ class _Resolver:
             items = items + maybe
             unsure = frozenset(id(c) for c in items if c.unsure or c in maybe)
             read = f"'{q.noun}' read as {cat}" if m.how == "embedding" else ""
+            shaped = _singular(q.noun)
+            if not items and shaped in self.lex.shape_names:
+                # A noun that is also a shape class ("the blue box": a closed box looks
+                # like a block from outside) takes objects of that shape when nothing of
+                # its category is seen; said in the notes.
+                items = [c for c in others if c.shape == shaped]
+                if items:
+                    read = f"'{q.noun}' read as the shape: an object of {shaped} shape"
+                    cat, label = shaped, shaped
             if not items:
                 also = ""
                 if m.alternatives:

@@ -393,3 +393,26 @@ def test_which_look_alike_is_meant_is_decided_by_the_same_ratio(lex):
     # ... and between equally likely ones it stays a question.
     r = resolve("the pepper", [tomato, star], lex, use_embedder=False)
     assert isinstance(r, Ambiguous) and len(r.candidates) == 2
+
+
+# --------------------------------------------------------------------------- shape nouns
+
+def test_a_shape_noun_takes_objects_of_that_shape_when_its_category_is_not_seen(lex):
+    # A closed packing box looks like a block from outside: "the blue box" is the blue
+    # box-shaped object when no bin (the category "box" names) is seen, and the bin
+    # when one is; never an object of another shape.
+    blue_cube = Seen("cube_1", "cube", 0.9, "blue", np.array([0.4, 0.1, 0.02]),
+                     np.array([0.05, 0.045, 0.04]), shape="box")
+    red_cube = Seen("cube_2", "cube", 0.9, "red", np.array([0.4, -0.1, 0.02]),
+                    np.array([0.05, 0.045, 0.04]), shape="box")
+    blue_ball = Seen("orange_1", "orange", 0.9, "blue", np.array([0.3, 0.0, 0.025]),
+                     np.array([0.05, 0.05, 0.05]), shape="sphere")
+    res = resolve("the blue box", [blue_cube, red_cube, blue_ball], lexicon=lex)
+    assert isinstance(res, Match) and res.seen.id == "cube_1"
+    assert "shape" in res.reason
+    bin_ = Seen("bin_1", "bin", 0.9, "blue", np.array([0.5, 0.0, 0.05]),
+                np.array([0.2, 0.15, 0.1]), shape="open_top_concave")
+    res = resolve("the blue box", [blue_cube, bin_], lexicon=lex)
+    assert isinstance(res, Match) and res.seen.id == "bin_1"
+    res = resolve("the box", [blue_ball], lexicon=lex)
+    assert isinstance(res, NotFound)
