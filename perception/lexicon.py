@@ -1114,6 +1114,18 @@ def _str_list(v: Any, where: str, problems: list[str], allow_empty: bool = True)
     return tuple(x.strip().lower() for x in v)
 
 
+def _known_list(v: Any, where: str, problems: list[str], known, what: str,
+                allow_empty: bool = False, listed: bool = True) -> tuple[str, ...]:
+    """:func:`_str_list`, each entry one of ``known`` (a problem names the ``what`` and,
+    with ``listed``, the choices)."""
+    names = _str_list(v, where, problems, allow_empty=allow_empty)
+    for x in names:
+        if x not in known:
+            choices = f" ({what}s: {', '.join(known)})" if listed else ""
+            problems.append(f"{where}: unknown {what} {x!r}{choices}")
+    return names
+
+
 def _range(v: Any, where: str, problems: list[str]) -> tuple[float, float]:
     ok = (isinstance(v, (list, tuple)) and len(v) == 2
           and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v))
@@ -1138,14 +1150,8 @@ def _parse_category(name: str, raw: Any, shapes: Sequence[str], colours: Sequenc
     if unknown:
         problems.append(f"{where}: unknown field(s) {', '.join(sorted(unknown))} "
                         f"(fields: {', '.join(sorted(_CATEGORY_FIELDS))})")
-    roles = _str_list(raw.get("roles"), f"{where}.roles", problems, allow_empty=False)
-    for r in roles:
-        if r not in ROLES:
-            problems.append(f"{where}.roles: unknown role {r!r} (roles: {', '.join(ROLES)})")
-    cat_shapes = _str_list(raw.get("shapes"), f"{where}.shapes", problems, allow_empty=False)
-    for s in cat_shapes:
-        if s not in shapes:
-            problems.append(f"{where}.shapes: unknown shape {s!r} (shapes: {', '.join(shapes)})")
+    roles = _known_list(raw.get("roles"), f"{where}.roles", problems, ROLES, "role")
+    cat_shapes = _known_list(raw.get("shapes"), f"{where}.shapes", problems, shapes, "shape")
     size = raw.get("size_m")
     if isinstance(size, dict):
         extra = set(size) - {"length", "width", "height", "aspect"}
@@ -1228,10 +1234,8 @@ def _accents(raw: Any, where: str, colours: Sequence[str],
             problems.append(f"{w}: expected a mapping with colours, where, share "
                             f"(and optional required), got {item!r}")
             continue
-        cs = _str_list(item.get("colours"), f"{w}.colours", problems, allow_empty=False)
-        for c in cs:
-            if c not in colours:
-                problems.append(f"{w}.colours: unknown colour {c!r}")
+        cs = _known_list(item.get("colours"), f"{w}.colours", problems, colours, "colour",
+                         listed=False)
         ws = _str_list(item.get("where"), f"{w}.where", problems, allow_empty=False)
         for x in ws:
             if x not in ACCENT_WHERE:

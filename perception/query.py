@@ -637,6 +637,25 @@ class _Resolver:
     # -- category and colour
     def _pool(self, q: Query, cands: list[Seen],
               exclude: Sequence[Seen]) -> Union[_Pool, Resolution]:
+        pool = self._category_pool(q, cands, exclude)
+        shape = _singular(q.noun) if q.noun else ""
+        if isinstance(pool, NotFound) and shape in self.lex.shape_names:
+            # A noun that is also a shape class ("the blue box": a closed packing box
+            # looks like a block from outside) takes the objects of that shape when
+            # nothing of its category fits; the answer says it was read so.
+            excluded = {id(c) for c in exclude}
+            shaped = [c for c in cands if c.shape == shape and id(c) not in excluded]
+            if shaped:
+                notes = [f"no {q.noun} of its own kind fits; '{q.noun}' read as the shape: "
+                         f"an object of {shape} shape"]
+                alt = self._colour(q, shaped, {id(c): c.category_confidence for c in shaped},
+                                   shape, 1.0, notes, cands)
+                if isinstance(alt, _Pool):
+                    return alt
+        return pool
+
+    def _category_pool(self, q: Query, cands: list[Seen],
+                       exclude: Sequence[Seen]) -> Union[_Pool, Resolution]:
         excluded = {id(c) for c in exclude}
         others = [c for c in cands if id(c) not in excluded]
         notes: list[str] = []
@@ -681,15 +700,6 @@ class _Resolver:
             items = items + maybe
             unsure = frozenset(id(c) for c in items if c.unsure or c in maybe)
             read = f"'{q.noun}' read as {cat}" if m.how == "embedding" else ""
-            shaped = _singular(q.noun)
-            if not items and shaped in self.lex.shape_names:
-                # A noun that is also a shape class ("the blue box": a closed box looks
-                # like a block from outside) takes objects of that shape when nothing of
-                # its category is seen; said in the notes.
-                items = [c for c in others if c.shape == shaped]
-                if items:
-                    read = f"'{q.noun}' read as the shape: an object of {shaped} shape"
-                    cat, label = shaped, shaped
             if not items:
                 also = ""
                 if m.alternatives:

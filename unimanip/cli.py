@@ -172,6 +172,12 @@ def _detector_names():
     return DETECTORS.names()
 
 
+def _variation_levels() -> tuple[str, ...]:
+    from unimanip.sim.evaluation import VARIATION_LEVELS
+
+    return VARIATION_LEVELS
+
+
 def _brain_names():
     from unimanip.agent.brains.registry import BRAINS
 

@@ -20,6 +20,7 @@ from unimanip.cli import (
     brain_url_option,
     _config,
     _detector_names,
+    _variation_levels,
     _robot_names,
     _seed_option,
     _size_option,
@@ -139,12 +140,6 @@ class _Progress:
             out.print(f"{t} [bold magenta]reflect[/] {e.get('diagnosis', '')} -> "
                       f"[bold]{e.get('action')}[/] {'; '.join(e.get('repair') or [])}  "
                       f"[dim]{e.get('explanation', '')}[/]", highlight=False)
-
-
-def _variation_levels() -> tuple[str, ...]:
-    from unimanip.sim.evaluation import VARIATION_LEVELS
-
-    return VARIATION_LEVELS
 
 
 @app.command("run")

@@ -27,6 +27,7 @@ from unimanip.cli import (
     brain_option,
     brain_url_option,
     _detector_names,
+    _variation_levels,
     _image_size,
     _seed_option,
     _size_option,
@@ -79,12 +80,6 @@ def _names_in(names, kind: str, upper: bool = False):
                                     "(a comma list)")
 
     return project_check(validate)
-
-
-def _variation_levels() -> tuple[str, ...]:
-    from unimanip.sim.evaluation import VARIATION_LEVELS
-
-    return VARIATION_LEVELS
 
 
 def _suites(text: str) -> None:

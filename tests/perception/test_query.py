@@ -414,5 +414,9 @@ def test_a_shape_noun_takes_objects_of_that_shape_when_its_category_is_not_seen(
                 np.array([0.2, 0.15, 0.1]), shape="open_top_concave")
     res = resolve("the blue box", [blue_cube, bin_], lexicon=lex)
     assert isinstance(res, Match) and res.seen.id == "bin_1"
+    brown_bin = Seen("bin_2", "bin", 0.9, "brown", np.array([0.3, -0.2, 0.05]),
+                     np.array([0.2, 0.15, 0.1]), shape="open_top_concave")
+    res = resolve("the blue box", [blue_cube, brown_bin], lexicon=lex)   # a bin, not blue
+    assert isinstance(res, Match) and res.seen.id == "cube_1"
     res = resolve("the box", [blue_ball], lexicon=lex)
     assert isinstance(res, NotFound)
