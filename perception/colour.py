@@ -94,6 +94,11 @@ __all__ = [
     "VOTE_SOFTENING_DE",
     "PALETTE",
     "SHADE_FACTORS",
+    "SRGB_TO_XYZ",
+    "XYZ_TO_SRGB",
+    "lab_to_srgb",
+    "srgb_decode",
+    "srgb_encode",
     "SHADE_PENALTY",
     "SIMILARITY_HALF_DE",
     "SPREAD_QUANTILE",
@@ -201,12 +206,38 @@ _D65_WHITE = np.array([0.95047, 1.0, 1.08883])
 _DELTA = 6.0 / 29.0
 
 
-def _linearise(c: np.ndarray) -> np.ndarray:
+XYZ_TO_SRGB = np.linalg.inv(_SRGB_TO_XYZ)
+"""CIE XYZ (D65, Y = 1) -> linear sRGB."""
+SRGB_TO_XYZ = _SRGB_TO_XYZ
+"""Linear sRGB -> CIE XYZ (D65, Y = 1), IEC 61966-2-1."""
+
+
+def srgb_decode(c: np.ndarray) -> np.ndarray:
     """sRGB transfer function inverse: encoded [0, 1] -> linear [0, 1]."""
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-_LINEAR_LUT = _linearise(np.arange(256) / 255.0)
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """sRGB transfer function: linear -> encoded (inverse of :func:`srgb_decode`).
+    Not clipped: values outside [0, 1] (out of gamut) keep their sign and come out
+    outside [0, 1] too; clip first for an image."""
+    linear = np.asarray(linear, dtype=float)
+    return np.where(linear <= 0.0031308, 12.92 * linear,
+                    1.055 * np.sign(linear) * np.abs(linear) ** (1.0 / 2.4) - 0.055)
+
+
+def lab_to_srgb(lab) -> np.ndarray:
+    """sRGB (..., 3), 0-255 float, *unclipped*, of CIELAB (D65) colours: the inverse of
+    :func:`srgb_to_lab` with the same standard constants (IEC 61966-2-1, CIE 15:2004).
+    Values outside [0, 255] are out of the sRGB gamut."""
+    lab = np.asarray(lab, dtype=float)
+    fy = (lab[..., 0] + 16.0) / 116.0
+    f = np.stack([fy + lab[..., 1] / 500.0, fy, fy - lab[..., 2] / 200.0], axis=-1)
+    xyz = np.where(f > _DELTA, f ** 3, 3.0 * _DELTA ** 2 * (f - 4.0 / 29.0)) * _D65_WHITE
+    return srgb_encode(xyz @ XYZ_TO_SRGB.T) * 255.0
+
+
+_LINEAR_LUT = srgb_decode(np.arange(256) / 255.0)
 """Linear value of every 8-bit sRGB code (exact for uint8 input)."""
 
 
@@ -222,7 +253,7 @@ def srgb_to_lab(rgb) -> np.ndarray:
     if a.dtype == np.uint8:
         lin = _LINEAR_LUT[a]
     else:
-        lin = _linearise(np.clip(a.astype(float), 0.0, 255.0) / 255.0)
+        lin = srgb_decode(np.clip(a.astype(float), 0.0, 255.0) / 255.0)
     xyz = (lin @ (_SRGB_TO_XYZ / _D65_WHITE[:, None]).T)
     f = np.where(xyz > _DELTA ** 3, np.cbrt(xyz), xyz / (3.0 * _DELTA ** 2) + 4.0 / 29.0)
     L = 116.0 * f[..., 1] - 16.0

@@ -29,6 +29,7 @@ import pybullet as p
 
 from unimanip.embodiment import CameraIntrinsics
 from unimanip.errors import ConfigError
+from unimanip.perception.colour import SRGB_TO_XYZ, XYZ_TO_SRGB, srgb_decode, srgb_encode
 
 __all__ = [
     "D435_WIDTH",
@@ -305,29 +306,19 @@ D65_CCT_K = 6504.0
 """Correlated colour temperature of CIE illuminant D65, kelvin (CIE 15:2004: the nominal
 6500 K times 1.4388/1.4380, the revised second radiation constant)."""
 
-# Linear sRGB -> CIE XYZ (D65), IEC 61966-2-1:1999 (the sRGB standard); its inverse takes
-# an illuminant's white point into the camera's linear RGB.
-_SRGB_TO_XYZ = np.array([[0.4124564, 0.3575761, 0.1804375],
-                         [0.2126729, 0.7151522, 0.0721750],
-                         [0.0193339, 0.1191920, 0.9503041]])
-_XYZ_TO_SRGB = np.linalg.inv(_SRGB_TO_XYZ)
-_LUMA = _SRGB_TO_XYZ[1]
-"""Relative luminance Y of linear sRGB (the middle row of the matrix above)."""
-
-
-def _srgb_decode(code: np.ndarray) -> np.ndarray:
-    """sRGB-encoded values in [0, 1] -> linear light (IEC 61966-2-1 transfer function)."""
-    return np.where(code <= 0.04045, code / 12.92, ((code + 0.055) / 1.055) ** 2.4)
+# The sRGB <-> CIE XYZ (D65) matrices and transfer function are perception.colour's
+# (IEC 61966-2-1:1999); XYZ -> sRGB takes an illuminant's white point into the camera's
+# linear RGB.
+_LUMA = SRGB_TO_XYZ[1]
+"""Relative luminance Y of linear sRGB (the middle row of the sRGB -> XYZ matrix)."""
 
 
 def _srgb_encode(linear: np.ndarray) -> np.ndarray:
-    """Linear light in [0, 1] -> sRGB-encoded values (inverse of :func:`_srgb_decode`)."""
-    linear = np.clip(linear, 0.0, 1.0)
-    return np.where(linear <= 0.0031308, 12.92 * linear,
-                    1.055 * np.power(linear, 1.0 / 2.4) - 0.055)
+    """Linear light, clipped to [0, 1] -> sRGB-encoded values (an image's codes)."""
+    return srgb_encode(np.clip(linear, 0.0, 1.0))
 
 
-_DECODE_LUT = _srgb_decode(np.arange(256) / 255.0)
+_DECODE_LUT = srgb_decode(np.arange(256) / 255.0)
 """Linear value of every 8-bit sRGB code (exact for uint8 images)."""
 
 
@@ -351,7 +342,7 @@ def daylight_xy(cct_k: float) -> tuple[float, float]:
 def _white_linear_rgb(cct_k: float) -> np.ndarray:
     x, y = daylight_xy(cct_k)
     xyz = np.array([x / y, 1.0, (1.0 - x - y) / y])  # Y = 1
-    return _XYZ_TO_SRGB @ xyz
+    return XYZ_TO_SRGB @ xyz
 
 
 def white_balance_gains(illuminant_k: float,

@@ -39,8 +39,8 @@ Why these ranges (most are chosen test ranges; where there is a source it is nam
   under mixed lab light; expressed as RGB gains along the CIE daylight locus (CIE
   15:2004), see :func:`unimanip.sim.camera.white_balance_gains`.
 
-Colour jitter is done in CIELAB LCh (``unimanip.perception.colour.srgb_to_lab`` and the
-inverse here), not HLS: HLS hue degrees are not perceptually even (8° of HLS hue is a
+Colour jitter is done in CIELAB LCh (``unimanip.perception.colour.srgb_to_lab`` and its
+inverse ``lab_to_srgb``), not HLS: HLS hue degrees are not perceptually even (8° of HLS hue is a
 large step in yellow and hardly visible in blue) and HLS lightness is not perceived
 lightness, whereas L* approximates it and LCh hue is an angle in a near-uniform space
 -- the same space the perception side names colours in, so the bound is stated where
@@ -58,8 +58,8 @@ from typing import Iterable, Literal, Mapping, Optional
 
 import numpy as np
 
-from unimanip.perception.colour import srgb_to_lab
-from unimanip.sim.camera import (_XYZ_TO_SRGB, D65_CCT_K, ColourResponse, Lighting,
+from unimanip.perception.colour import lab_to_srgb, srgb_to_lab
+from unimanip.sim.camera import (D65_CCT_K, ColourResponse, Lighting,
                                  white_balance_gains)
 from unimanip.sim.objects import MAX_GRASP_WIDTH_M, ObjectSpec, footprint_radius
 
@@ -253,27 +253,6 @@ def draw_variation(level: str, seed: int, scene_name: str,
 
 
 # --------------------------------------------------------------------------- colour
-
-_D65_WHITE = np.array([0.95047, 1.0, 1.08883])
-"""CIE XYZ of the D65 white (Y = 1), the reference white of CIELAB here (CIE 15:2004)."""
-_DELTA = 6.0 / 29.0
-"""Where CIELAB's f(t) turns from cube root to its linear toe (CIE 15:2004)."""
-
-
-def lab_to_srgb(lab) -> np.ndarray:
-    """sRGB (..., 3), 0-255 float, *unclipped*, of CIELAB (D65) colours: the inverse of
-    ``unimanip.perception.colour.srgb_to_lab`` with the same standard constants (IEC
-    61966-2-1, CIE 15:2004; a test checks the round trip). Values outside [0, 255] are
-    out of the sRGB gamut."""
-    lab = np.asarray(lab, dtype=float)
-    fy = (lab[..., 0] + 16.0) / 116.0
-    f = np.stack([fy + lab[..., 1] / 500.0, fy, fy - lab[..., 2] / 200.0], axis=-1)
-    xyz = np.where(f > _DELTA, f ** 3, 3.0 * _DELTA ** 2 * (f - 4.0 / 29.0)) * _D65_WHITE
-    linear = xyz @ _XYZ_TO_SRGB.T
-    enc = np.where(linear <= 0.0031308, 12.92 * linear,
-                   1.055 * np.sign(linear) * np.abs(linear) ** (1.0 / 2.4) - 0.055)
-    return enc * 255.0
-
 
 def _in_gamut(rgb255: np.ndarray, tol: float = 1e-6) -> bool:
     return bool(np.all(rgb255 >= -tol) and np.all(rgb255 <= 255.0 + tol))
