@@ -103,6 +103,7 @@ __all__ = [
     "SIMILARITY_HALF_DE",
     "SPREAD_QUANTILE",
     "Swatch",
+    "cell_names",
     "chromaticity",
     "colour_name",
     "colour_votes",
@@ -417,7 +418,7 @@ _lut = np.full((1 << _LUT_BITS,) * 3, _UNNAMED, dtype=np.uint8)
 """Name index of every sRGB colour quantised to 5 bits per channel, filled on demand."""
 
 
-def _cell_names(px: np.ndarray) -> np.ndarray:
+def cell_names(px: np.ndarray) -> np.ndarray:
     """(N,) name index of uint8-able sRGB pixels (N, 3) through the quantised table.
 
     A cell is named from its centre with :func:`name_pixels` the first time a pixel
@@ -473,7 +474,7 @@ def dominant_colour(rgb_pixels) -> tuple[str, np.ndarray]:
     even stride.
     """
     px = _voters(rgb_pixels)
-    idx = _cell_names(px)
+    idx = cell_names(px)
     votes = np.bincount(idx, minlength=len(COLOUR_NAMES))
     win = int(np.argmax(votes))
     return COLOUR_NAMES[win], px[idx == win].astype(float).mean(axis=0)
@@ -485,7 +486,7 @@ def colour_votes(rgb_pixels) -> list[tuple[str, float]]:
     45 % grey), for a caller that keeps a second name when the first does not dominate.
     The first entry is :func:`dominant_colour`'s name."""
     px = _voters(rgb_pixels)
-    idx = _cell_names(px)
+    idx = cell_names(px)
     votes = np.bincount(idx, minlength=len(COLOUR_NAMES)) / len(idx)
     order = np.argsort(-votes, kind="stable")
     return [(COLOUR_NAMES[i], float(votes[i])) for i in order if votes[i] > 0]

@@ -10,8 +10,8 @@ reads "brown") from *surface colour* (chromaticity really different: a calyx, se
 stalk), and reports each surface colour's share and where on the object it is.
 
 Pure function of its inputs: numpy only, no simulator. Colour names come from
-:func:`unimanip.perception.colour.name_pixels` (each 5-bit-per-channel quantised colour
-named once, from its cell centre) and the dominant name from
+:func:`unimanip.perception.colour.cell_names` (the quantised table the node's colour is
+named through, each 5-bit-per-channel cell named once from its centre) and the dominant name from
 :func:`unimanip.perception.colour.dominant_colour`, so the cue agrees with the node's
 colour attribute.
 
@@ -26,7 +26,7 @@ from typing import Literal, Optional
 
 import numpy as np
 
-from unimanip.perception.colour import COLOUR_NAMES, chromaticity, dominant_colour, name_pixels
+from unimanip.perception.colour import COLOUR_NAMES, cell_names, chromaticity, dominant_colour
 
 __all__ = ["ColourPatch", "SurfaceCues", "surface_cues", "CHROMA_DISTINCT", "MIN_SHARE"]
 
@@ -95,26 +95,6 @@ class SurfaceCues:
         return next((p.share for p in self.secondary if p.name == name), 0.0)
 
 
-_cells: dict[int, int] = {}
-"""Name index of each 5-bit-quantised sRGB cell met so far (cell key -> index)."""
-_BITS = 5
-
-
-def _names(px: np.ndarray) -> np.ndarray:
-    """(N,) name index of uint8 pixels, each quantised cell named once from its centre."""
-    q = (px >> (8 - _BITS)).astype(np.int64)
-    key = (q[:, 0] << (2 * _BITS)) | (q[:, 1] << _BITS) | q[:, 2]
-    uniq, inv = np.unique(key, return_inverse=True)
-    todo = [k for k in uniq.tolist() if k not in _cells]
-    if todo:
-        k = np.asarray(todo, dtype=np.int64)
-        step = 1 << (8 - _BITS)
-        cells = np.stack([k >> (2 * _BITS), (k >> _BITS) & 31, k & 31], axis=1)
-        idx, _ = name_pixels(cells * step + step // 2)
-        _cells.update(zip(todo, idx.tolist()))
-    return np.asarray([_cells[k] for k in uniq.tolist()], dtype=np.intp)[inv]
-
-
 def _long_axis(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(centre (2,), unit long axis (2,)) of 2-D points (principal component)."""
     c = xy.mean(axis=0)
@@ -135,7 +115,7 @@ def surface_cues(rgb_pixels, heights_m=None, positions_m=None) -> SurfaceCues:
         raise ValueError(f"rgb_pixels must be a non-empty (N, 3) array, got shape {px.shape}")
     px = np.clip(px, 0, 255).astype(np.uint8)
     n = len(px)
-    names = _names(px)
+    names = cell_names(px)
     dominant, _ = dominant_colour(px)
     d_idx = COLOUR_NAMES.index(dominant)
     is_dom = names == d_idx
