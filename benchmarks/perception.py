@@ -55,9 +55,10 @@ from pathlib import Path
 
 import numpy as np
 
+from unimanip.sim.evaluation import VARIATION_LEVELS
+
 ROOT = Path(__file__).resolve().parents[1]
 _MATCH_M = 0.05
-VARIATIONS = ("none", "standard", "wide")
 
 
 def phrase_of(spec) -> str:
@@ -94,12 +95,7 @@ def _sim_config(size, variation: str):
     from unimanip.sim.config import SimConfig
 
     w, h = size
-    kwargs = {"wrist_width": w, "wrist_height": h}
-    if "variation" in SimConfig.model_fields:
-        kwargs["variation"] = variation
-    elif variation != "none":
-        raise SystemExit("this build of the simulator has no variation (SimConfig.variation)")
-    return SimConfig(**kwargs)
+    return SimConfig(wrist_width=w, wrist_height=h, variation=variation)
 
 
 def _episode(args) -> dict:
@@ -219,16 +215,10 @@ def unseen_noun_accuracy() -> dict:
             "unrelated_rejected": kept_out / max(1, len(negatives))}
 
 
-def palette_accuracy() -> dict | None:
-    """The external suites' palettes named under the simulator's lighting, or None when
-    this build has no palette check."""
-    try:
-        from unimanip.sim.palette_check import palette_accuracy as check
-    except ImportError:
-        try:
-            from unimanip.perception.palette_check import palette_accuracy as check
-        except ImportError:
-            return None
+def palette_accuracy() -> dict:
+    """The external suites' palettes named under the simulator's lighting."""
+    from unimanip.sim.palette_check import palette_accuracy as check
+
     return check()
 
 
@@ -278,7 +268,7 @@ def main(argv=None) -> int:
     ap.add_argument("--backends", default="classic,oracle")
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--variation", choices=VARIATIONS, default="standard")
+    ap.add_argument("--variation", choices=VARIATION_LEVELS, default="standard")
     ap.add_argument("--scenes", choices=("named", "external", "all"), default="all")
     ap.add_argument("--suite", default=None, help="only this suite (vla, clutter, cliport, cap, vima, calvin)")
     ap.add_argument("--json", action="store_true")
@@ -304,7 +294,7 @@ def main(argv=None) -> int:
     palette = palette_accuracy()
     out = {"backends": {b: summarise(rows, b, nouns["heldout"] if b != "oracle" else None)
                         for b in backends},
-           "palette_accuracy": None if palette is None else palette["accuracy"],
+           "palette_accuracy": palette["accuracy"],
            "palette": palette,
            "unseen_noun_accuracy": nouns["heldout"],
            "unseen_noun_accuracy_all": nouns["all"],
@@ -337,8 +327,7 @@ def main(argv=None) -> int:
             cells.append(f"{st['grounding_accuracy']:12.3f} / {st['confident_wrong']:.3f}"
                          if st else "-")
         print(f"{suite:10s}" + "".join(f"{c:>26s}" for c in cells))
-    if palette is not None:
-        print(f"\npalette naming: {palette['accuracy']:.3f}")
+    print(f"\npalette naming: {palette['accuracy']:.3f}")
     print(f"unseen nouns (held-out half): {nouns['heldout']:.3f}; whole list {nouns['all']:.3f}")
     for b in backends:
         for f in out["backends"][b]["failures"][:12]:
